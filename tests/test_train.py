@@ -228,3 +228,29 @@ def test_train_command_rejects_another_environment(tiny_dataset, tmp_path, capsy
                  "--embedder", "fake-test", "--quiet"])
     assert code == 1
     assert "is a 'synthetic' dataset, not 'indoor'" in capsys.readouterr().err
+
+
+def test_instruction_resampling_draws_only_sentences_of_the_same_intent():
+    from igprm.model.train import _intent_pools, _resampled, _Tensors
+
+    split = _split(40, 3)
+    distinct = list(dict.fromkeys(split.instruction))
+    index = torch.tensor([distinct.index(t) for t in split.instruction])
+    data = _Tensors(torch.zeros(40, 1, 2, 2), torch.zeros(40, 1, 2, 2), index)
+    pools = _intent_pools(split.intent, index)
+    draws = [_resampled(data, pools, torch.Generator().manual_seed(s)).text_index for s in range(5)]
+    for drawn in draws:
+        for i, row in enumerate(drawn.tolist()):
+            assert distinct[row] in TEXTS[split.intent[i]]
+    assert any(not torch.equal(draws[0], d) for d in draws[1:])  # the pairs change between epochs
+    again = _resampled(data, pools, torch.Generator().manual_seed(0)).text_index
+    assert torch.equal(again, draws[0])  # seeded
+
+
+def test_resampling_run_is_deterministic_recorded_and_resumes_only_with_the_same_setting(tmp_path, data):
+    a = _run(tmp_path / "a", data, resample_instructions=True, epochs=2)
+    b = _run(tmp_path / "b", data, resample_instructions=True, epochs=2)
+    assert _same(_weights(a.best_path), _weights(b.best_path))
+    assert read_checkpoint(a.best_path)["training"]["resample_instructions"] is True
+    with pytest.raises(ModelError, match="resample_instructions"):
+        _run(tmp_path / "a", data, resample_instructions=False, epochs=3)

@@ -57,6 +57,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--device", default="auto", help="auto (CUDA when present), cpu or cuda")
     p.add_argument("--bf16", action="store_true", help="bfloat16 autocast (fast on AMX CPUs and GPUs)")
     p.add_argument("--threads", type=_positive_int, default=None, help="torch CPU threads")
+    p.add_argument("--resample-instructions", action="store_true",
+                   help="each epoch, pair every training map with a sentence drawn afresh from the "
+                        "training sentences of its intent (off: the paper's fixed pairs)")
     p.add_argument("--no-resume", action="store_true", help="start afresh even if OUT/last.pt exists")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -81,7 +84,8 @@ def run(args: argparse.Namespace) -> int:
                    backbone_kwargs=args.backbone_kwargs, embed_dim=args.embed_dim, epochs=args.epochs,
                    batch_size=args.batch_size, lr=args.lr, seed=args.seed, embedder=args.embedder,
                    resume=not args.no_resume, device=args.device, bf16=args.bf16,
-                   projection=args.projection, progress=not args.quiet)
+                   projection=args.projection, resample_instructions=args.resample_instructions,
+                   progress=not args.quiet)
     if result.resumed_from >= args.epochs:
         print(f"{args.out}: already trained for {result.resumed_from} epochs; nothing to do")
     print(f"{backbone}: {result.epochs} epochs in {result.seconds:.1f} s; best epoch {result.best_epoch} "

@@ -9,6 +9,10 @@ checkpoint with the lowest validation loss.
 * ``history.json``  per-epoch train/validation loss and timing.
 
 The frozen sentence embedder runs once, on the distinct instructions of both splits.
+With ``resample_instructions`` every epoch pairs each training map with a sentence drawn
+afresh from the training sentences of its intent (the expert cost depends on the map and
+the intent only), so the network sees every map under many phrasings; the paper's setting
+(off) keeps each instance's own sentence.
 Runs are deterministic from ``seed`` on CPU: weight init under a forked, seeded torch RNG,
 shuffling by a seeded ``torch.Generator`` whose state is saved with every epoch, and
 ``torch.use_deterministic_algorithms`` (warn-only) while training.
@@ -22,7 +26,7 @@ import logging
 import math
 import time
 from contextlib import contextmanager, nullcontext
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Iterator, Mapping, Sequence
 
@@ -41,7 +45,7 @@ logger = logging.getLogger(__name__)
 
 BEST, LAST, HISTORY = "best.pt", "last.pt", "history.json"
 #: Values of settings added after the first format, for last.pt files that predate them.
-_SETTING_DEFAULTS = {"projection": "gaussian"}
+_SETTING_DEFAULTS = {"projection": "gaussian", "resample_instructions": False}
 #: Manifest keys read (first found wins) for the metres-per-pixel of the training maps.
 PIXEL_SCALE_KEYS = ("pixel_scale_m", "resolution_m_per_px", "resolution")
 
@@ -173,6 +177,28 @@ def _tensors(occ: np.ndarray, layers: np.ndarray | None, cost: np.ndarray, texts
     return _Tensors(maps, target, ids)
 
 
+def _intent_pools(intents: Sequence[str], text_index: torch.Tensor) -> list[tuple[torch.Tensor, torch.Tensor]]:
+    """Per intent: (instances of that intent, distinct embedding-table rows of its sentences)."""
+    labels = np.asarray([str(i) for i in intents])
+    if labels.shape[0] != text_index.shape[0]:
+        raise DatasetError(f"train split has {labels.shape[0]} intents for {text_index.shape[0]} instructions")
+    pools = []
+    for intent in dict.fromkeys(labels.tolist()):
+        members = torch.from_numpy(np.flatnonzero(labels == intent))
+        pools.append((members, torch.unique(text_index.cpu()[members])))
+    return pools
+
+
+def _resampled(data: _Tensors, pools: Sequence[tuple[torch.Tensor, torch.Tensor]],
+               generator: torch.Generator) -> _Tensors:
+    """``data`` with each instance's sentence replaced by one drawn from its intent's pool."""
+    index = data.text_index.cpu().clone()
+    for members, rows in pools:
+        draw = torch.randint(len(rows), (len(members),), generator=generator)
+        index[members] = rows[draw]
+    return replace(data, text_index=index.to(data.text_index.device))
+
+
 @contextmanager
 def _deterministic() -> Iterator[None]:
     enabled = torch.are_deterministic_algorithms_enabled()
@@ -240,7 +266,7 @@ def train(train_split: Any, val_split: Any, *, out_dir: str | Path, backbone: st
           batch_size: int = 64, lr: float = 1e-3, seed: int = 0, embedder: Any = "minilm",
           resume: bool = True, device: str = "auto", bf16: bool = False,
           channels_last: bool | None = None, projection: str = "gaussian",
-          progress: bool = True) -> TrainResult:
+          resample_instructions: bool = False, progress: bool = True) -> TrainResult:
     """Train a cost network on ``train_split``, selecting by loss on ``val_split``.
 
     Args:
@@ -259,6 +285,8 @@ def train(train_split: Any, val_split: Any, *, out_dir: str | Path, backbone: st
         channels_last: channels_last memory format; None = on for CPU.
         projection: "gaussian" (the paper: seeded random projection to ``embed_dim``) or
             "identity" (no projection; ``embed_dim`` must equal the embedder's dimension).
+        resample_instructions: each epoch, draw every training instance's sentence afresh
+            from the training sentences of its intent (seeded; needs ``train_split.intent``).
         progress: show a tqdm progress bar.
 
     Raises:
@@ -294,6 +322,7 @@ def train(train_split: Any, val_split: Any, *, out_dir: str | Path, backbone: st
         "projection": projection, "layer_names": names, "batch_size": batch_size, "lr": float(lr), "seed": seed,
         "embedder": str(emb.name), "bf16": bool(bf16), "data_hash": data_hash(manifest),
         "n_train": int(occ.shape[0]), "n_val": int(v_occ.shape[0]),
+        "resample_instructions": bool(resample_instructions),
     }
     data_info = {"env": env, "intents": intents, "manifest_hash": manifest_hash(manifest),
                  "data_hash": settings["data_hash"], "corpus": manifest.get("corpus"),
@@ -317,6 +346,7 @@ def train(train_split: Any, val_split: Any, *, out_dir: str | Path, backbone: st
     table = table.to(dev)
     tr = _tensors(occ, layers, cost, texts, index, dev)
     va = _tensors(v_occ, v_layers, v_cost, v_texts, index, dev)
+    pools = _intent_pools(getattr(train_split, "intent", []), tr.text_index) if resample_instructions else None
 
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(seed)
@@ -345,7 +375,7 @@ def train(train_split: Any, val_split: Any, *, out_dir: str | Path, backbone: st
         return {"epochs": epochs, "epochs_done": epoch, "best_epoch": int(best["epoch"]),
                 "val_loss": float(best["val_loss"]), "seed": seed, "seconds": round(seconds, 3),
                 "batch_size": batch_size, "lr": float(lr), "bf16": bool(bf16), "device": dev.type,
-                "torch": str(torch.__version__)}
+                "resample_instructions": bool(resample_instructions), "torch": str(torch.__version__)}
 
     def payload(epoch: int, seconds: float, resume_state: Mapping[str, Any] | None = None) -> dict[str, Any]:
         return make_checkpoint(net, embedder_name=emb.name, embedder_dim=int(emb.dim),
@@ -363,8 +393,9 @@ def train(train_split: Any, val_split: Any, *, out_dir: str | Path, backbone: st
             net.train()
             running = 0.0
             order = torch.randperm(n, generator=shuffle)
+            epoch_data = _resampled(tr, pools, shuffle) if pools is not None else tr
             for step, idx in enumerate(_batches(n, batch_size, order), start=1):
-                loss = _loss(net, tr, table, idx, dev, bf16, use_cl)
+                loss = _loss(net, epoch_data, table, idx, dev, bf16, use_cl)
                 optimizer.zero_grad(set_to_none=True)
                 loss.backward()
                 optimizer.step()
