@@ -173,6 +173,8 @@ class OmplPRM:
 
     def run(self, m: WallMap, nodes: int) -> Run:
         """Grow a PRM to ``nodes`` milestones, then solve (until solved or ``time_limit`` s)."""
+        from igprm.integrations.ompl import map_state_space
+
         ob, og = self.ob, self.og
         clock = _Clock()
         h, w = m.occupancy.shape
@@ -182,12 +184,7 @@ class OmplPRM:
             x, y = state[0], state[1]
             return 0.0 <= x < w and 0.0 <= y < h and free[int(y)][int(x)]
 
-        space = ob.RealVectorStateSpace(2)
-        bounds = ob.RealVectorBounds(2)
-        bounds.setLow(0.0)
-        bounds.setHigh(0, float(w))
-        bounds.setHigh(1, float(h))
-        space.setBounds(bounds)
+        space = map_state_space(ob, w, h)
         si = ob.SpaceInformation(space)
         si.setStateValidityChecker(valid)
         si.setStateValidityCheckingResolution(self.resolution / space.getMaximumExtent())

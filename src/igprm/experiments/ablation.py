@@ -146,16 +146,7 @@ def _write(folder: Path, doc: Mapping[str, Any]) -> None:
 
 
 def load_ablation(path: str | Path) -> dict[str, Any]:
-    """Read an ablation.json (the file or its folder)."""
-    from igprm.errors import DatasetError
+    """Read an ablation.json (the file or its folder); :class:`DatasetError` if it is not one."""
+    from igprm.experiments.documents import read_document
 
-    p = Path(path)
-    if p.is_dir():
-        p = p / ABLATION_FILE
-    try:
-        doc = json.loads(p.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise DatasetError(f"cannot read ablation results {p}: {exc}") from exc
-    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
-        raise DatasetError(f"{p} is not an igprm ablation document")
-    return doc
+    return read_document(path, ABLATION_FILE, FORMAT, "ablation document")

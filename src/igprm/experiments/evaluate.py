@@ -292,13 +292,6 @@ def evaluate(data: str | Path | DatasetSplit, out: str | Path, *, split: str = "
 
 def load_summary(path: str | Path) -> dict[str, Any]:
     """Read a summary.json (a file or an evaluation folder); :class:`DatasetError` if it is not one."""
-    p = Path(path)
-    if p.is_dir():
-        p = p / SUMMARY_FILE
-    try:
-        doc = json.loads(p.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise DatasetError(f"cannot read evaluation summary {p}: {exc}") from exc
-    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
-        raise DatasetError(f"{p} is not an igprm evaluation summary (format {FORMAT!r} expected)")
-    return doc
+    from igprm.experiments.documents import read_document
+
+    return read_document(path, SUMMARY_FILE, FORMAT, "evaluation summary")

@@ -302,6 +302,18 @@ def _validator_class(ob: Any) -> type:
 
 
 # ------------------------------------------------------------------- public API
+def map_state_space(ob: Any, width: int, height: int) -> Any:
+    """OMPL's RealVectorStateSpace(2) over a W x H pixel map: states are points (x, y) in
+    [0, W] x [0, H]. ``ob`` is ``ompl.base`` (passed in so callers choose when to import it)."""
+    space = ob.RealVectorStateSpace(2)
+    bounds = ob.RealVectorBounds(2)
+    bounds.setLow(0.0)
+    bounds.setHigh(0, float(width))
+    bounds.setHigh(1, float(height))
+    space.setBounds(bounds)
+    return space
+
+
 def make_space_information(occupancy: Any) -> Any:
     """An OMPL SpaceInformation for a bool (H, W) occupancy (True = obstacle) or Grid.
 
@@ -315,13 +327,7 @@ def make_space_information(occupancy: Any) -> Any:
     if occ.all():
         raise MapError("the map has no free cell")
     h, w = occ.shape
-    space = ob.RealVectorStateSpace(2)
-    bounds = ob.RealVectorBounds(2)
-    bounds.setLow(0.0)
-    bounds.setHigh(0, float(w))
-    bounds.setHigh(1, float(h))
-    space.setBounds(bounds)
-    si = ob.SpaceInformation(space)
+    si = ob.SpaceInformation(map_state_space(ob, w, h))
     validator = lib.ExactMotionValidator(si, occ)
     maps = validator.maps
     si.setStateValidityChecker(lambda s: _point_free(maps, s[0], s[1]))
