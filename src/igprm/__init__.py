@@ -10,10 +10,12 @@ import importlib
 from typing import Any
 
 from igprm.errors import (
+    AmbiguousInstructionError,
     CostMapError,
     DatasetError,
     IgprmError,
     InstructionError,
+    IrrelevantInstructionError,
     MapError,
     ModelError,
     ParameterError,
@@ -52,8 +54,9 @@ _LAZY = {
 }
 
 __all__ = [
-    "CostMapError", "DatasetError", "Grid", "IgprmError", "InstructionError", "MapError",
-    "ModelError", "ParameterError", "PointError", "__version__", *_LAZY,
+    "AmbiguousInstructionError", "CostMapError", "DatasetError", "Grid", "IgprmError",
+    "InstructionError", "IrrelevantInstructionError", "MapError", "ModelError", "ParameterError",
+    "PointError", "__version__", *_LAZY,
 ]
 
 

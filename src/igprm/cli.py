@@ -18,7 +18,7 @@ from igprm.errors import IgprmError
 
 #: Sub-command modules under igprm.commands, in help order.
 COMMANDS: tuple[str, ...] = (
-    "plan", "demo", "show", "dataset", "train", "roadmap", "interpret", "instructions",
+    "plan", "demo", "show", "dataset", "train", "model", "roadmap", "interpret", "instructions",
     "evaluate", "bench", "serve",
 )
 

@@ -14,12 +14,19 @@ torch's allocations) and its cold start are its own:
 * ``warm_s``: the same :func:`igprm.pipeline.plan_on_map` call plus writing, repeated in
   that process (model and embedder loaded).
 * ``peak_mb``: max RSS of the process.
+* ``fresh_command_s`` (scale 1 only): wall time of a whole fresh ``igprm plan --map ...
+  --instruction ... --out path.yaml --nav2-mask mask.yaml`` process, as the console script
+  runs it (interpreter start, argument parsing, everything above, exit): the median of
+  ``fresh_runs`` runs after one discarded warm-up run.
+* ``torch_imported``: whether the measured process imported torch at all (it does not when
+  the model's ONNX export beside its checkpoint is fresh, see :mod:`igprm.model.export`).
 
 Model: the bundled ``indoor`` weights when installed, else a random-init network of the
 default backbone with the indoor layer and embedding sizes and the real sentence embedder
 (speed does not depend on the weights), its pixel scale the indoor training rule's (mean
-resized pixel size of the seen bundled buildings). A discarded warm-up process runs first
-(file cache, one-time ONNX export of the embedder).
+resized pixel size of the seen bundled buildings), exported to ONNX beside it as the
+bundled models are. A discarded warm-up process runs first (file cache, one-time ONNX
+export of the embedder).
 """
 
 from __future__ import annotations
@@ -46,9 +53,13 @@ MAP_NAME = "willow-full-0.05"
 START, GOAL = (12.0, 40.0), (50.0, 8.0)
 INSTRUCTION = "keep a safe distance from the walls and avoid the steps"
 DEFAULT_SCALES = (0.5, 1.0, 2.0, 3.0, 4.0)
+#: Measured fresh ``igprm plan`` processes (after one warm-up); their median is reported.
+DEFAULT_FRESH_RUNS = 3
 
 _CHILD = ("import sys, time; t0 = time.perf_counter(); "
           "from igprm.bench.bigmap import child_main; child_main(t0, sys.argv[1])")
+#: What the ``igprm`` console script runs.
+_COMMAND = "import sys; from igprm.cli import main; sys.exit(main(sys.argv[1:]))"
 
 
 def child_main(t0: float, spec_json: str) -> None:
@@ -72,11 +83,12 @@ def child_main(t0: float, spec_json: str) -> None:
 
     first = once("cold")
     e2e = time.perf_counter() - t0
+    torch_imported = "torch" in sys.modules
     t1 = time.perf_counter()
     warm = once("warm")
     warm_s = time.perf_counter() - t1
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-    import torch
+    from igprm.pipeline import resolve_model
 
     rm = warm.roadmap
     print(json.dumps({
@@ -86,7 +98,8 @@ def child_main(t0: float, spec_json: str) -> None:
         "width": rm.grid.width, "height": rm.grid.height,
         "working": [rm.working.width, rm.working.height], "working_m_per_px": rm.working.resolution,
         "nodes": rm.roadmap.n_nodes if rm.roadmap else 0, "edges": rm.roadmap.n_edges if rm.roadmap else 0,
-        "torch_threads": torch.get_num_threads(), "grid_fallback": bool(warm.summary()["grid_fallback"]),
+        "torch_imported": torch_imported, "runtime": getattr(resolve_model(spec["model"])[0], "runtime", None),
+        "grid_fallback": bool(warm.summary()["grid_fallback"]),
         "cold_stages_ms": {k: round(v, 1) for k, v in first.timings.items()},
         "warm_stages_ms": {k: round(v, 1) for k, v in warm.timings.items()},
     }))
@@ -110,6 +123,7 @@ def _stand_in_model(folder: Path) -> tuple[str, str]:
     from igprm.embed.minilm import MODEL_DIM, MODEL_NAME
     from igprm.model.backbones import DEFAULT_BACKBONE
     from igprm.model.checkpoint import make_checkpoint, save_checkpoint
+    from igprm.model.export import export_onnx
     from igprm.model.network import CostNet
 
     torch.manual_seed(0)
@@ -120,6 +134,7 @@ def _stand_in_model(folder: Path) -> tuple[str, str]:
                                     "pixel_scale_m": _indoor_scale(), "pixel_scale_source": "manifest"},
                               training={"epochs": 0, "best_epoch": 0, "val_loss": math.nan, "seed": 0})
     path = save_checkpoint(folder / "stand_in.pt", payload)
+    export_onnx(path)
     return str(path), f"random-init {DEFAULT_BACKBONE} (no bundled indoor weights)"
 
 
@@ -160,27 +175,54 @@ def _free_near(path: Path, point: tuple[float, float]) -> list[float]:
 
 
 def _run_child(spec: dict[str, Any], timeout: float, threads: int | None = None) -> dict[str, Any]:
-    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
-    if threads is not None:
-        env["OMP_NUM_THREADS"] = str(threads)
     proc = subprocess.run([sys.executable, "-c", _CHILD, json.dumps(spec)], capture_output=True, text=True,
-                          timeout=timeout, env=env)
+                          timeout=timeout, env=_env(threads))
     lines = proc.stdout.strip().splitlines()
     if proc.returncode != 0 or not lines:
         raise RuntimeError(f"bigmap child failed (exit {proc.returncode}): {proc.stderr.strip()[-2000:]}")
     return json.loads(lines[-1])
 
 
+def _env(threads: int | None) -> dict[str, str]:
+    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+    if threads is not None:
+        env["OMP_NUM_THREADS"] = str(threads)
+    return env
+
+
+def fresh_command_seconds(spec: dict[str, Any], runs: int, timeout: float, threads: int | None = None
+                          ) -> list[float]:
+    """Wall seconds of ``runs`` fresh ``igprm plan`` processes on ``spec``'s map (after one
+    discarded warm-up), writing the path YAML and the Nav2 mask."""
+    out = Path(spec["out"])
+    argv = [sys.executable, "-c", _COMMAND, "plan", "--map", spec["map"],
+            "--start", ",".join(f"{v:.6f}" for v in spec["start"]),
+            "--goal", ",".join(f"{v:.6f}" for v in spec["goal"]), "--instruction", spec["instruction"],
+            "--model", spec["model"], "--out", str(out / "fresh.yaml"), "--nav2-mask", str(out / "fresh_mask.yaml")]
+    seconds = []
+    for i in range(runs + 1):
+        t = time.perf_counter()
+        proc = subprocess.run(argv, capture_output=True, text=True, timeout=timeout, env=_env(threads))
+        elapsed = time.perf_counter() - t
+        if proc.returncode != 0:
+            raise RuntimeError(f"fresh igprm plan failed (exit {proc.returncode}): {proc.stderr.strip()[-2000:]}")
+        if i:
+            seconds.append(elapsed)
+    return seconds
+
+
 def run_bigmap_benchmark(*, scales: Sequence[float] = DEFAULT_SCALES, model: str | None = None,
                          instruction: str = INSTRUCTION, timeout: float = 600.0, threads: int | None = None,
-                         progress: bool = True) -> dict[str, Any]:
+                         fresh_runs: int = DEFAULT_FRESH_RUNS, progress: bool = True) -> dict[str, Any]:
     """End-to-end time and peak memory per map scale (module docstring).
 
     Returns:
         ``{"e2e_s", "warm_s", "peak_mb"`` (at scale 1, or the first scale when 1 is not
-        run), ``"scales": [{"scale", "pixels", "e2e_s", "warm_s", "peak_mb", ...}]``,
+        run), ``"fresh_command_s"`` (median fresh ``igprm plan`` seconds at scale 1, None
+        when scale 1 is not run or ``fresh_runs`` is 0) and ``"fresh_command_runs_s"``,
+        ``"scales": [{"scale", "pixels", "e2e_s", "warm_s", "peak_mb", ...}]``,
         ``"warm_s_area_slope"`` (log-log slope of warm time against map area),
-        ``"model"``, ``"settings"``, ``"load_average"``}.
+        ``"model"``, ``"settings"``, ``"load_average"`` (before and after)}.
     """
     from tqdm.auto import tqdm
 
@@ -189,6 +231,9 @@ def run_bigmap_benchmark(*, scales: Sequence[float] = DEFAULT_SCALES, model: str
 
     if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
         raise ParameterError(f"threads must be a positive integer, got {threads!r}")
+    if isinstance(fresh_runs, bool) or not isinstance(fresh_runs, int) or fresh_runs < 0:
+        raise ParameterError(f"fresh_runs must be an integer >= 0, got {fresh_runs!r}")
+    load_before = [round(v, 2) for v in os.getloadavg()]
     scales = [float(s) for s in scales]
     if not scales or any(not (math.isfinite(s) and 0.05 <= s <= 8) for s in scales):
         raise ParameterError(f"scales must be numbers in [0.05, 8], got {scales}")
@@ -201,6 +246,7 @@ def run_bigmap_benchmark(*, scales: Sequence[float] = DEFAULT_SCALES, model: str
         else:
             described = str(model)
         rows = []
+        fresh: list[float] = []
         warmed = False
         for factor in tqdm(scales, desc="bigmap scales", unit="scale", disable=not progress):
             path = _scaled_map(folder, factor)
@@ -215,6 +261,8 @@ def run_bigmap_benchmark(*, scales: Sequence[float] = DEFAULT_SCALES, model: str
             row = _run_child(spec, timeout, threads)
             row = {"scale": factor, "pixels": row["width"] * row["height"], **row}
             rows.append(row)
+            if factor == 1.0 and fresh_runs:
+                fresh = fresh_command_seconds(spec, fresh_runs, timeout, threads)
             logger.info("scale %g: %s", factor, row)
     ref = next((r for r in rows if r["scale"] == 1.0), rows[0])
     slope = None
@@ -222,12 +270,14 @@ def run_bigmap_benchmark(*, scales: Sequence[float] = DEFAULT_SCALES, model: str
         area = np.log([r["pixels"] for r in rows])
         slope = float(np.polyfit(area, np.log([r["warm_s"] for r in rows]), 1)[0])
     return {
-        "e2e_s": ref["e2e_s"], "warm_s": ref["warm_s"], "peak_mb": ref["peak_mb"], "map": MAP_NAME,
+        "e2e_s": ref["e2e_s"], "warm_s": ref["warm_s"], "peak_mb": ref["peak_mb"],
+        "fresh_command_s": float(np.median(fresh)) if fresh else None, "fresh_command_runs_s": fresh,
+        "torch_imported": ref["torch_imported"], "map": MAP_NAME,
         "map_px": [ref["width"], ref["height"]], "success": all(r["success"] for r in rows),
         "scales": rows, "warm_s_area_slope": slope, "model": described,
         "settings": {"instruction": instruction, "start": START, "goal": GOAL, "seed": 0,
-                     "threads": threads, "cpus": os.cpu_count()},
-        "load_average": [round(v, 2) for v in os.getloadavg()],
+                     "threads": threads, "fresh_runs": fresh_runs, "cpus": os.cpu_count()},
+        "load_average": {"before": load_before, "after": [round(v, 2) for v in os.getloadavg()]},
     }
 
 
@@ -238,6 +288,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--model", help="bundled model name or .pt checkpoint (default: indoor, else a stand-in)")
     p.add_argument("--instruction", default=INSTRUCTION, help="the sentence to plan with")
     p.add_argument("--threads", type=int, help="OMP_NUM_THREADS for the measured processes (default: unset)")
+    p.add_argument("--fresh-runs", type=int, default=DEFAULT_FRESH_RUNS,
+                   help=f"fresh 'igprm plan' processes timed on the scale-1 map, after one warm-up "
+                        f"(default {DEFAULT_FRESH_RUNS}; 0 skips them)")
     p.add_argument("--json", action="store_true", help="print one JSON object as the last line")
     p.set_defaults(func=run)
 
@@ -251,15 +304,20 @@ def run(args: argparse.Namespace) -> int:
     except ValueError:
         raise ParameterError(f"--scales must be comma-separated numbers, got {args.scales!r}") from None
     report = run_bigmap_benchmark(scales=scales, model=args.model, instruction=args.instruction,
-                                  threads=args.threads, progress=not args.json)
+                                  threads=args.threads, fresh_runs=args.fresh_runs, progress=not args.json)
     if args.json:
         print_json_line(report)
         return 0
     print(f"{report['map']} ({report['map_px'][0]}x{report['map_px'][1]} px), model: {report['model']}, "
-          f"load average {report['load_average']}")
+          f"load average before {report['load_average']['before']}, after {report['load_average']['after']}")
     print(f"{'scale':>6} {'pixels':>11} {'working':>10} {'nodes':>6} {'e2e s':>7} {'warm s':>7} {'peak MB':>8}")
     for r in report["scales"]:
         print(f"{r['scale']:>6g} {r['pixels']:>11,} {r['working'][0]:>4}x{r['working'][1]:<5} {r['nodes']:>6} "
               f"{r['e2e_s']:>7.2f} {r['warm_s']:>7.2f} {r['peak_mb']:>8.0f}")
-    print(f"warm time vs area, log-log slope: {report['warm_s_area_slope']:.2f}")
+    if report["fresh_command_s"] is not None:
+        runs = ", ".join(f"{v:.2f}" for v in report["fresh_command_runs_s"])
+        print(f"fresh 'igprm plan' command at scale 1: {report['fresh_command_s']:.2f} s (median of {runs}); "
+              f"torch imported: {report['torch_imported']}")
+    if report["warm_s_area_slope"] is not None:
+        print(f"warm time vs area, log-log slope: {report['warm_s_area_slope']:.2f}")
     return 0

@@ -38,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
 
     panels, summary = [], []
     for env, scene_seed, instructions in DEMO_CASES:
-        model = CostModel.pretrained(env)
+        model = CostModel.pretrained(env, runtime="auto")
         scene = generate_scene(env, scene_seed)
         # A generated crop is a sample of the training distribution: it is at the model's
         # working scale by construction.

@@ -2,7 +2,9 @@
 
 Start and goal are world metres for map_server YAML maps (``--pixels`` switches to pixels
 of the original map) and pixels for bare images and ``.npy`` arrays. Prints one JSON
-summary line; exit code 0 with a path, 3 when there is none, 1 for bad input.
+summary line; exit code 0 with a path, 3 when there is none, 1 for bad input (an
+instruction the relevance check refuses as unrelated or ambiguous included; ``--force``
+plans anyway).
 """
 
 from __future__ import annotations
@@ -16,11 +18,13 @@ from igprm.commands.common import parse_point, to_jsonable, write_json
 
 EXIT_NO_PATH = 3
 PATH_FORMATS = ("yaml", "json", "geojson")
+#: ``--k`` default: igprm.pipeline.DEFAULT_MAP_K, repeated here so that building the parser
+#: does not import the pipeline (and scipy); tests/test_cold_start.py pins the two together.
+DEFAULT_MAP_K = 20
 
 
 def add_map_arguments(p: argparse.ArgumentParser) -> None:
     """Arguments shared by ``plan`` and ``roadmap build``: map, cost source, roadmap size."""
-    from igprm.pipeline import DEFAULT_MAP_K
     from igprm.resample import DEFAULT_NODE_DENSITY, DEFAULT_TILE
 
     p.add_argument("--map", required=True, help="map file: map_server YAML, PNG/PGM image or .npy")
@@ -39,7 +43,7 @@ def add_map_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--tile", type=int, default=DEFAULT_TILE,
                    help=f"largest window side predicted at once, working px (default {DEFAULT_TILE})")
     p.add_argument("--force", action="store_true",
-                   help="reserved: skip the instruction relevance check (none is made yet)")
+                   help="plan even when the instruction looks unrelated or ambiguous")
 
 
 def add_output_arguments(p: argparse.ArgumentParser) -> None:

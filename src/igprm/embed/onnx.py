@@ -77,17 +77,28 @@ def default_cache_dir() -> Path:
     return (Path(xdg).expanduser() if xdg else Path.home() / ".cache") / "igprm"
 
 
+#: source_fingerprint results of this process, keyed by the files' (path, size, mtime): a
+#: cold start opens the plain and the adapted encoder, and both ask for the same 90 MB.
+_FINGERPRINTS: dict[tuple, str] = {}
+
+
 def source_fingerprint(model_dir: Path) -> str:
-    """First 16 hex digits of SHA-256 over :data:`SOURCE_FILES` and :data:`EXPORT_FORMAT`."""
-    digest = hashlib.sha256(f"igprm-onnx-export-{EXPORT_FORMAT}".encode())
-    for rel in SOURCE_FILES:
-        path = Path(model_dir) / rel
+    """First 16 hex digits of SHA-256 over :data:`SOURCE_FILES` and :data:`EXPORT_FORMAT`
+    (remembered per process while the files' sizes and modification times stay the same)."""
+    paths = [Path(model_dir) / rel for rel in SOURCE_FILES]
+    for rel, path in zip(SOURCE_FILES, paths):
         if not path.is_file():
             raise ModelError(f"model folder {model_dir} lacks {rel}")
+    key = tuple((str(p.resolve()), p.stat().st_size, p.stat().st_mtime_ns) for p in paths)
+    if key in _FINGERPRINTS:
+        return _FINGERPRINTS[key]
+    digest = hashlib.sha256(f"igprm-onnx-export-{EXPORT_FORMAT}".encode())
+    for rel, path in zip(SOURCE_FILES, paths):
         digest.update(rel.encode() + b"\0")
         with open(path, "rb") as fh:
             digest.update(hashlib.file_digest(fh, "sha256").digest())
-    return digest.hexdigest()[:16]
+    _FINGERPRINTS[key] = digest.hexdigest()[:16]
+    return _FINGERPRINTS[key]
 
 
 def export_dir(model_dir: Path, model_name: str, cache_dir: Path | None = None) -> Path:

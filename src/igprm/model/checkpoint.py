@@ -19,17 +19,21 @@ interrupted save never leaves a half-written checkpoint behind.
 
 from __future__ import annotations
 
+import hashlib
+import json
 import os
 import pickle
+import sys
 import tempfile
 from pathlib import Path
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any, Mapping
 
 import numpy as np
-import torch
 
 from igprm.errors import ModelError
-from igprm.model.network import CostNet
+
+if TYPE_CHECKING:  # torch is imported where a function needs it, so that reading configs stays light
+    from igprm.model.network import CostNet
 
 FORMAT = "igprm.costmodel"
 FORMAT_VERSION = 1
@@ -45,6 +49,8 @@ def to_storable(value: Any) -> Any:
     if isinstance(value, (list, tuple)):
         return type(value)(to_storable(v) for v in value)
     if isinstance(value, np.ndarray):
+        import torch
+
         return torch.from_numpy(np.ascontiguousarray(value).copy())
     if isinstance(value, np.generic):
         return value.item()
@@ -54,12 +60,13 @@ def to_storable(value: Any) -> Any:
 
 
 def from_storable(value: Any) -> Any:
-    """Inverse of :func:`to_storable`: tensors back to numpy arrays."""
+    """Inverse of :func:`to_storable`: tensors back to numpy arrays (imports no torch)."""
     if isinstance(value, Mapping):
         return {k: from_storable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
         return type(value)(from_storable(v) for v in value)
-    if isinstance(value, torch.Tensor):
+    torch = sys.modules.get("torch")  # without torch imported there can be no tensor
+    if torch is not None and isinstance(value, torch.Tensor):
         return value.detach().cpu().numpy()
     return value
 
@@ -89,6 +96,8 @@ def save_checkpoint(path: str | Path, payload: Mapping[str, Any]) -> Path:
     out.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
     os.close(fd)
+    import torch
+
     try:
         torch.save(dict(payload), tmp)
         os.chmod(tmp, 0o644)  # mkstemp makes owner-only files; checkpoints are shareable data
@@ -106,6 +115,8 @@ def read_checkpoint(path: str | Path) -> dict[str, Any]:
         ModelError: the file is missing, truncated, corrupted, not an igprm cost-model
             checkpoint, or of an unsupported format version.
     """
+    import torch
+
     src = Path(path)
     if not src.is_file():
         raise ModelError(f"checkpoint {str(src)!r} does not exist")
@@ -168,8 +179,29 @@ def _normalise(value: Any) -> Any:
     return value
 
 
+def network_fingerprint(config: Mapping[str, Any], state_dict: Mapping[str, Any]) -> str:
+    """SHA-256 hex of a network's constructor config and weights (tensors or arrays, in
+    standard layout); the identity saved roadmaps record as ``model_hash``."""
+    h = hashlib.sha256(b"igprm-model-v1")
+    h.update(json.dumps(dict(config), sort_keys=True, default=str).encode())
+    for name, value in sorted(state_dict.items()):
+        if hasattr(value, "detach"):
+            value = value.detach().cpu().contiguous().numpy()
+        h.update(name.encode())
+        h.update(np.ascontiguousarray(value).tobytes())
+    return h.hexdigest()
+
+
+def file_sha256(path: str | Path) -> str:
+    """SHA-256 hex of a file's bytes."""
+    with open(path, "rb") as fh:
+        return hashlib.file_digest(fh, "sha256").hexdigest()
+
+
 def build_network(payload: Mapping[str, Any]) -> CostNet:
     """Rebuild the network stored in ``payload`` and load its weights (eval mode, CPU)."""
+    from igprm.model.network import CostNet
+
     cfg = payload["config"]
     net = CostNet(cfg["backbone"], int(cfg["embed_dim"]), layer_names=list(cfg["layer_names"]),
                   backbone_kwargs=dict(cfg["backbone_kwargs"]))

@@ -1,10 +1,20 @@
 """The public cost model: ``CostModel.pretrained("synthetic").predict(grid, text)``.
 
-A :class:`CostModel` holds a trained :class:`~igprm.model.network.CostNet`, the random
-projection it was trained with and the name of its frozen sentence embedder (loaded
-lazily on the first text). Predictions run in eval mode under ``torch.inference_mode``
-with channels_last weights (measured faster on CPU, see docs/model.md), or with
-``runtime="onnx"`` through ONNX Runtime.
+A :class:`CostModel` holds a trained cost network, the random projection it was trained
+with and the name of its frozen sentence embedder (loaded lazily on the first text). The
+network runs in one of two runtimes:
+
+- ``"torch"``: a :class:`~igprm.model.network.CostNet` in eval mode under
+  ``torch.inference_mode`` with channels_last weights (measured faster on CPU, see
+  docs/model.md);
+- ``"onnx"``: ONNX Runtime. A checkpoint's export beside it (``<name>.onnx``, written by
+  :func:`igprm.model.export.export_onnx`) loads without importing torch at all; without a
+  fresh export the network is exported in memory on the first prediction.
+
+``runtime="auto"`` takes the export beside the checkpoint when it is fresh (it records the
+checkpoint's SHA-256) and onnxruntime is installed, else torch; a stale export is ignored
+with a warning. The planning pipeline loads models this way, so a planning process on a
+bundled model never imports torch.
 """
 
 from __future__ import annotations
@@ -13,32 +23,36 @@ import logging
 import math
 from importlib import resources
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 import numpy as np
-import torch
-from scipy.special import expit
 
 from igprm.errors import ModelError
 from igprm.grid import Grid
-from igprm.model.checkpoint import build_network, check_compatible, from_storable, read_checkpoint
-from igprm.model.network import CostNet, map_channels
+from igprm.model.checkpoint import check_compatible, from_storable, network_fingerprint
+
+if TYPE_CHECKING:
+    import torch
+
+    from igprm.model.network import CostNet
+    from igprm.model.onnxrt import OnnxCostNet
 
 logger = logging.getLogger(__name__)
 
-#: Folder (inside the package) holding bundled weights ``<name>.pt``.
+#: Folder (inside the package) holding bundled weights ``<name>.pt`` (and ``<name>.onnx``).
 PRETRAINED_DIR = "data/models"
 #: Maps of the same shape predicted in one forward pass by :meth:`CostModel.predict_batch`.
 PREDICT_CHUNK = 32
-#: Ways to run the network: torch (default) or ONNX Runtime (optional package; exported on
-#: the first prediction, then about 1.7x faster at batch 1 on CPU, see docs/model.md).
-RUNTIMES = ("torch", "onnx")
+#: Ways to run the network (module docstring): torch, ONNX Runtime, or the fastest fresh one.
+RUNTIMES = ("torch", "onnx", "auto")
 #: A grid resolution further than this factor from the training pixel scale is warned about.
 SCALE_TOLERANCE = 1.5
 
 
-def resolve_device(device: str | torch.device) -> torch.device:
+def resolve_device(device: "str | torch.device") -> "torch.device":
     """``"auto"`` -> CUDA when available, else CPU; anything else as torch reads it."""
+    import torch
+
     if isinstance(device, str) and device == "auto":
         return torch.device("cuda" if torch.cuda.is_available() else "cpu")
     try:
@@ -50,26 +64,59 @@ def resolve_device(device: str | torch.device) -> torch.device:
     return dev
 
 
+def sigmoid(x: np.ndarray) -> np.ndarray:
+    """float32 logistic function of float logits, without overflow for large ``|x|``."""
+    return np.exp(-np.logaddexp(0.0, -np.asarray(x, dtype=np.float32))).astype(np.float32, copy=False)
+
+
+def _is_cpu(device: Any) -> bool:
+    return (isinstance(device, str) and device == "cpu") or getattr(device, "type", None) == "cpu"
+
+
 class CostModel:
     """Instruction-conditioned cost-map predictor.
 
-    Build one with :meth:`load` or :meth:`pretrained`. Attributes: ``config`` (network
-    constructor config), ``env``, ``intents``, ``layer_names``, ``pixel_scale`` (m/px of the
-    training maps), ``training`` (training summary), ``embedder_name``.
+    Build one with :meth:`load`, :meth:`pretrained` or :meth:`load_onnx`. Attributes:
+    ``config`` (network constructor config), ``env``, ``intents``, ``layer_names``,
+    ``pixel_scale`` (m/px of the training maps), ``training`` (training summary),
+    ``embedder_name``, ``runtime`` ("torch" or "onnx"), ``net`` (the
+    :class:`~igprm.model.network.CostNet`, or the
+    :class:`~igprm.model.onnxrt.OnnxCostNet` of an exported file), ``fingerprint``.
+
+    Args:
+        net: a ``CostNet`` (either runtime) or an ``OnnxCostNet`` (runtime "onnx", CPU).
+        payload: checkpoint-shaped sections ``config``, ``embedder``, ``data``,
+            ``training``, ``projection``.
+        embedder: an embedder object to use instead of loading one by name.
+        device: torch device for a ``CostNet`` ("cpu", "cuda", "auto"); an
+            ``OnnxCostNet`` runs on "cpu".
+        runtime: "torch" or "onnx".
+        source: how the model was found, for messages.
+        fingerprint: the network's :func:`~igprm.model.checkpoint.network_fingerprint`
+            when known (an export records it); computed from the weights otherwise.
     """
 
-    def __init__(self, net: CostNet, payload: Mapping[str, Any], *, embedder: Any | None = None,
-                 device: str | torch.device = "cpu", runtime: str = "torch", source: str = "model") -> None:
-        if runtime not in RUNTIMES:
-            raise ModelError(f"unknown runtime {runtime!r}; expected one of {', '.join(RUNTIMES)}")
-        self.device = resolve_device(device)
-        if runtime == "onnx" and self.device.type != "cpu":
-            raise ModelError("runtime 'onnx' runs on the CPU; use runtime 'torch' for CUDA")
+    def __init__(self, net: "CostNet | OnnxCostNet", payload: Mapping[str, Any], *, embedder: Any | None = None,
+                 device: "str | torch.device" = "cpu", runtime: str = "torch", source: str = "model",
+                 fingerprint: str | None = None) -> None:
+        if runtime not in RUNTIMES[:2]:
+            raise ModelError(f"unknown runtime {runtime!r}; expected one of {', '.join(RUNTIMES[:2])}")
+        if hasattr(net, "state_dict"):  # a torch CostNet
+            self.device: Any = resolve_device(device)
+            if runtime == "onnx" and self.device.type != "cpu":
+                raise ModelError("runtime 'onnx' runs on the CPU; use runtime 'torch' for CUDA")
+            self._onnx: Any | None = None
+            self.net: Any = net.to(self.device).eval()
+            if self.device.type == "cpu":
+                self.net.set_channels_last(True)
+        else:  # an OnnxCostNet from an exported file: no torch
+            if runtime != "onnx":
+                raise ModelError("a network loaded from an ONNX file runs with runtime 'onnx', not 'torch'")
+            if not _is_cpu(device):
+                raise ModelError("an exported ONNX cost model runs on the CPU; load the .pt for CUDA")
+            self.device = "cpu"
+            self.net = self._onnx = net
         self.runtime = runtime
-        self._onnx: Any | None = None
-        self.net = net.to(self.device).eval()
-        if self.device.type == "cpu":
-            self.net.set_channels_last(True)
         self.source = source
         self.config: dict[str, Any] = dict(payload["config"])
         self.embedder_name: str = str(payload["embedder"]["name"])
@@ -79,6 +126,7 @@ class CostModel:
         self._projection_state = from_storable(dict(payload["projection"]))
         self._projection: Any | None = None
         self._embedder = embedder
+        self._fingerprint = fingerprint
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -94,21 +142,85 @@ class CostModel:
             expect: expected config values (any of ``backbone``, ``backbone_kwargs``,
                 ``embed_dim``, ``layer_names``, ``in_channels``).
             device: "cpu" (default), "cuda" or "auto".
-            runtime: "torch" (default) or "onnx" (ONNX Runtime on the CPU, when installed).
+            runtime: "torch" (default), "onnx" (ONNX Runtime on the CPU: the fresh export
+                beside the checkpoint, else one made in memory) or "auto" (the fresh export
+                when onnxruntime is installed, without importing torch; else torch).
 
         Raises:
             ModelError: unreadable file, or a checkpoint that differs from what was asked
                 for (the message names each difference).
         """
+        if runtime not in RUNTIMES:
+            raise ModelError(f"unknown runtime {runtime!r}; expected one of {', '.join(RUNTIMES)}")
+        if runtime in ("onnx", "auto") and _is_cpu(device):
+            model = cls._fresh_export(path, embedder=embedder, expect=expect)
+            if model is not None:
+                return model
+        from igprm.model.checkpoint import build_network, read_checkpoint
+
         payload = read_checkpoint(path)
         source = f"checkpoint {str(path)!r}"
+        cls._check(payload, embedder, expect, source)
+        return cls(build_network(payload), payload, embedder=embedder, device=device,
+                   runtime="torch" if runtime == "auto" else runtime, source=source)
+
+    @classmethod
+    def load_onnx(cls, path: str | Path, *, embedder: Any | None = None,
+                  expect: Mapping[str, Any] | None = None, threads: int | None = None) -> "CostModel":
+        """Load an export written by :func:`igprm.model.export.export_onnx` (runtime "onnx",
+        CPU, no torch). ``embedder`` and ``expect`` as for :meth:`load`; ``threads``: ONNX
+        Runtime intra-op threads (None: one per core).
+
+        Raises:
+            ModelError: missing or foreign file, onnxruntime missing, or a mismatch.
+        """
+        from igprm.model.export import read_exported
+
+        exported = read_exported(path, threads=threads)
+        source = f"ONNX export {str(path)!r}"
+        cls._check(exported.payload, embedder, expect, source)
+        return cls(exported.net, exported.payload, embedder=embedder, runtime="onnx", source=source,
+                   fingerprint=str(exported.meta["fingerprint"]))
+
+    @classmethod
+    def _fresh_export(cls, checkpoint: str | Path, *, embedder: Any | None,
+                      expect: Mapping[str, Any] | None) -> "CostModel | None":
+        """The model from the export beside ``checkpoint`` when it is fresh and onnxruntime
+        is installed; None otherwise (a stale or unreadable export is warned about)."""
+        from igprm.model.checkpoint import file_sha256
+        from igprm.model.export import exported_path, read_exported
+        from igprm.model.onnxrt import onnxruntime_available
+
+        target = exported_path(checkpoint)
+        if not target.is_file() or not Path(checkpoint).is_file():
+            return None
+        if not onnxruntime_available():
+            logger.info("onnxruntime is not installed; %s runs with torch", checkpoint)
+            return None
+        try:
+            exported = read_exported(target)
+        except ModelError as exc:
+            logger.warning("ignoring %s (%s); loading %s with torch", target, exc, checkpoint)
+            return None
+        if exported.meta.get("source_sha256") != file_sha256(checkpoint):
+            logger.warning("%s is stale: it was exported from another version of %s; loading the checkpoint "
+                           "with torch instead (regenerate it: igprm model export-onnx %s)",
+                           target, Path(checkpoint).name, checkpoint)
+            return None
+        source = f"checkpoint {str(checkpoint)!r}"
+        cls._check(exported.payload, embedder, expect, source)
+        logger.debug("%s: using the fresh ONNX export %s", checkpoint, target)
+        return cls(exported.net, exported.payload, embedder=embedder, runtime="onnx", source=source,
+                   fingerprint=str(exported.meta["fingerprint"]))
+
+    @staticmethod
+    def _check(payload: Mapping[str, Any], embedder: Any | None, expect: Mapping[str, Any] | None,
+               source: str) -> None:
         check_compatible(payload, embedder_name=None if embedder is None else str(embedder.name),
                          config=expect, source=source)
         if embedder is not None and int(embedder.dim) != int(payload["embedder"]["dim"]):
             raise ModelError(f"{source} does not match: embedder dim: checkpoint has "
                              f"{payload['embedder']['dim']}, the given embedder has {embedder.dim}")
-        return cls(build_network(payload), payload, embedder=embedder, device=device, runtime=runtime,
-                   source=source)
 
     @staticmethod
     def available_pretrained() -> tuple[str, ...]:
@@ -121,7 +233,8 @@ class CostModel:
     @classmethod
     def pretrained(cls, name: str, *, embedder: Any | None = None, device: str = "cpu",
                    runtime: str = "torch") -> "CostModel":
-        """Load the bundled model ``name`` ("synthetic" or "indoor").
+        """Load the bundled model ``name`` ("synthetic" or "indoor"); ``runtime`` as for
+        :meth:`load` ("auto" uses the bundled ``<name>.onnx`` when it is fresh).
 
         Raises:
             ModelError: no bundled model has that name (the message lists those there are).
@@ -180,9 +293,19 @@ class CostModel:
             self._projection = Projection.from_state(self._projection_state)
         return self._projection
 
+    @property
+    def fingerprint(self) -> str:
+        """SHA-256 hex of the network's config and weights
+        (:func:`~igprm.model.checkpoint.network_fingerprint`): the same for a checkpoint and
+        its ONNX export; saved roadmaps record it."""
+        if self._fingerprint is None:
+            self._fingerprint = network_fingerprint(self.config, self.net.state_dict())
+        return self._fingerprint
+
     def __repr__(self) -> str:
         return (f"CostModel(backbone={self.config['backbone']!r}, env={self.env!r}, "
-                f"embed_dim={self.embed_dim}, layers={list(self.layer_names)}, embedder={self.embedder_name!r})")
+                f"embed_dim={self.embed_dim}, layers={list(self.layer_names)}, embedder={self.embedder_name!r}, "
+                f"runtime={self.runtime!r})")
 
     # ------------------------------------------------------------------ embedding
     def embed(self, texts: str | Sequence[str]) -> np.ndarray:
@@ -213,19 +336,25 @@ class CostModel:
             if abs(math.log(ratio)) > math.log(SCALE_TOLERANCE):
                 logger.warning("grid resolution %.4g m/px differs from the model's training scale %.4g m/px;"
                                " resample the map first for reliable costs", grid.resolution, self.pixel_scale)
-        layers = np.stack([grid.layers[n] for n in self.layer_names]) if self.layer_names else None
-        return map_channels(grid.occupancy, layers)
+        out = np.empty((1 + len(self.layer_names), *grid.shape), dtype=np.float32)  # as network.map_channels
+        out[0] = grid.occupancy
+        for i, name in enumerate(self.layer_names):
+            out[1 + i] = grid.layers[name]
+        return out
 
     def predict_embedded(self, maps: np.ndarray, embeddings: np.ndarray) -> np.ndarray:
         """Costs for prepared inputs: maps float32 (N, 1 + C, H, W), embeddings (N, d) ->
         float32 (N, H, W) in [0, 1]."""
         if self.runtime == "onnx":
             if self._onnx is None:
+                import torch
+
                 from igprm.model.onnxrt import OnnxCostNet
 
-                self._onnx = OnnxCostNet(self.net, threads=torch.get_num_threads())
-            logits = self._onnx(maps, embeddings)[:, 0]
-            return np.ascontiguousarray(expit(logits), dtype=np.float32)
+                self._onnx = OnnxCostNet.from_net(self.net, threads=torch.get_num_threads())
+            return np.ascontiguousarray(sigmoid(self._onnx(maps, embeddings)[:, 0]))
+        import torch
+
         x = torch.from_numpy(np.ascontiguousarray(maps, dtype=np.float32)).to(self.device)
         e = torch.from_numpy(np.ascontiguousarray(embeddings, dtype=np.float32)).to(self.device)
         if self.net.channels_last:

@@ -1,0 +1,136 @@
+"""Cold start: building the CLI parser and ``import igprm`` stay light, and planning with a
+bundled model runs without importing torch (fresh subprocesses, since the test process
+itself has torch loaded)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+#: Modules a parser build or ``import igprm`` must not pull in.
+HEAVY = ("torch", "matplotlib", "sentence_transformers", "transformers", "sklearn", "onnxruntime",
+         "igprm.pipeline", "igprm.model.network")
+#: Modules planning with a bundled model (fresh ONNX export, cached embedder export) must not import.
+NOT_FOR_PLANNING = ("torch", "sentence_transformers", "transformers", "peft", "matplotlib")
+
+
+def _run(code: str, *args: str, timeout: float = 300) -> dict:
+    proc = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=timeout)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def _loaded(names) -> str:
+    return f"[m for m in {tuple(names)!r} if m in sys.modules]"
+
+
+def test_building_the_parser_imports_no_heavy_module():
+    out = _run("import json, sys, igprm.cli; parser = igprm.cli.build_parser(); "
+               "parser.parse_args(['plan', '--map', 'm.yaml', '--start', '1,2', '--goal', '3,4']); "
+               f"print(json.dumps({_loaded(HEAVY)}))")
+    assert out == []
+
+
+def test_import_igprm_is_light_and_names_stay_reachable():
+    out = _run("import json, sys, igprm; from igprm import CostModel; import igprm.model.export; "
+               "from igprm.model import export_onnx; "
+               f"print(json.dumps({{'heavy': {_loaded(HEAVY + ('scipy',))}, 'name': CostModel.__name__}}))")
+    assert out == {"heavy": [], "name": "CostModel"}
+
+
+def test_igprm_model_train_stays_the_function_after_the_submodule_is_imported():
+    out = _run("import json, igprm.model.train as sub, igprm.model; from igprm.model import train; "
+               "print(json.dumps([callable(train), type(train).__name__, train is igprm.model.train]))")
+    assert out == [True, "function", True]
+
+
+def test_plan_defaults_repeated_for_a_light_parser_match_the_pipeline():
+    from igprm.commands.plan import DEFAULT_MAP_K
+    from igprm.pipeline import DEFAULT_MAP_K as PIPELINE_K
+
+    assert DEFAULT_MAP_K == PIPELINE_K
+
+
+_PLAN = """
+import json, sys
+import numpy as np
+from igprm import Grid
+from igprm.pipeline import plan_on_map, resolve_model
+
+occ = np.zeros((60, 80), dtype=bool)
+occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
+occ[:, 40:42] = True
+occ[25:35, 40:42] = False
+grid = Grid(occ, resolution=0.25, layers={"step_height": np.zeros((60, 80), np.float32)})
+result = plan_on_map(grid, (2.0, 5.0), (17.0, 10.0), "move the wheeled robot carefully, avoid the steps",
+                     model=sys.argv[1], force=True)  # force: this test is about imports, not relevance
+model = resolve_model(sys.argv[1])[0]
+print(json.dumps({"success": bool(result.success), "runtime": model.runtime,
+                  "embedder_backend": model.embedder.inner.backend,
+                  "interpreted": result.interpretation is not None,
+                  "loaded": %s}))
+""" % _loaded(NOT_FOR_PLANNING)
+
+
+def _plan_without_torch(model: str) -> None:
+    """The first run may export the sentence embedder to ONNX once (into the user's cache,
+    with torch, a one-time cost); a cold start with warm caches must not import torch."""
+    out = _run(_PLAN, model, timeout=900)
+    if out["loaded"]:  # that run had to make a one-time export: now the caches are warm
+        out = _run(_PLAN, model)
+    assert out == {"success": True, "runtime": "onnx", "embedder_backend": "onnx", "interpreted": True,
+                   "loaded": []}
+
+
+def _bundled_indoor():
+    from igprm.model.costmodel import CostModel
+    from igprm.model.export import bundled_checkpoints, export_status
+
+    if "indoor" not in CostModel.available_pretrained():
+        pytest.skip("no bundled indoor model in this installation")
+    pt = bundled_checkpoints()["indoor"]
+    if export_status(pt) != "fresh":
+        pytest.fail("the bundled indoor.onnx is not fresh: run `igprm model export-onnx --bundled`")
+    return pt
+
+
+def test_planning_with_a_bundled_model_imports_no_torch():
+    _bundled_indoor()
+    _plan_without_torch("indoor")
+
+
+def test_planning_with_an_adapted_embedder_model_imports_no_torch(tmp_path):
+    """A model whose embedder is ``minilm+adapter:<env>@<hash>`` (what retrained bundled
+    models name): the bundled indoor weights relabelled with the bundled adapter's name."""
+    from igprm.model.checkpoint import read_checkpoint, save_checkpoint
+    from igprm.model.export import export_onnx
+    from igprm.understanding.api import bundled_reader
+
+    payload = read_checkpoint(_bundled_indoor())
+    payload["embedder"] = {"name": bundled_reader("indoor").embedder_name, "dim": payload["embedder"]["dim"]}
+    assert payload["embedder"]["name"].startswith("minilm+adapter:indoor@")
+    export_onnx(save_checkpoint(tmp_path / "adapted.pt", payload))
+    _plan_without_torch(str(tmp_path / "adapted.pt"))
+
+
+def test_encoder_fingerprint_is_remembered_but_follows_a_rewrite(tmp_path):
+    """source_fingerprint is computed once per process (a cold start asks twice for the same
+    90 MB), yet a rewritten file of the same size (new mtime) gives a new fingerprint."""
+    import os
+
+    from igprm.embed import onnx as onnx_backend
+
+    for rel in onnx_backend.SOURCE_FILES:
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / rel).write_text(f"{rel}: first")
+    first = onnx_backend.source_fingerprint(tmp_path)
+    assert onnx_backend.source_fingerprint(tmp_path) == first
+    weights = tmp_path / "model.safetensors"
+    stat = weights.stat()
+    weights.write_text("model.safetensors: other")  # same length
+    os.utime(weights, ns=(stat.st_atime_ns, stat.st_mtime_ns + 1_000_000))
+    assert weights.stat().st_size == stat.st_size
+    assert onnx_backend.source_fingerprint(tmp_path) != first
