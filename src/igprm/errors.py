@@ -38,3 +38,22 @@ class ModelError(IgprmError):
 
 class DatasetError(IgprmError):
     """An environment, corpus or dataset is unknown or malformed."""
+
+
+class IrrelevantInstructionError(InstructionError):
+    """An instruction does not look like anything the model was trained on (its relevance
+    score is below the calibrated threshold; see :mod:`igprm.understanding.relevance`).
+    ``relevance`` holds the :class:`~igprm.understanding.relevance.Relevance` verdict."""
+
+    def __init__(self, message: str, relevance: object = None) -> None:
+        super().__init__(message)
+        self.relevance = relevance
+
+
+class AmbiguousInstructionError(InstructionError):
+    """An instruction asks for opposite intents at once ("take the wide and the narrow
+    passages"). ``relevance`` holds the :class:`~igprm.understanding.relevance.Relevance`."""
+
+    def __init__(self, message: str, relevance: object = None) -> None:
+        super().__init__(message)
+        self.relevance = relevance

@@ -2,7 +2,7 @@
 collision-free path in world coordinates on the original map.
 
 >>> from igprm.pipeline import plan_on_map
->>> result = plan_on_map("building.yaml", (3.2, 7.5), (21.0, 4.1), "keep away from the walls")
+>>> result = plan_on_map("building.yaml", (3.2, 7.5), (21.0, 4.1), "keep the wheelchair away from every step")
 >>> result.success, result.path_world          # (N, 2) metres in the map frame
 
 Steps (:func:`build_map_roadmap`, then :meth:`MapRoadmap.query`):
@@ -177,7 +177,9 @@ def resolve_model(model: Any) -> tuple[Any, str]:
         is_file = text.endswith(".pt") or Path(text).is_file()
         key = ("file", str(Path(text).resolve())) if is_file else ("name", text)
         if key not in _MODELS:
-            _MODELS[key] = CostModel.load(text) if is_file else CostModel.pretrained(text)
+            # runtime "auto": the fresh ONNX export beside the checkpoint, without torch
+            _MODELS[key] = (CostModel.load(text, runtime="auto") if is_file
+                            else CostModel.pretrained(text, runtime="auto"))
         return _MODELS[key], text
     if hasattr(model, "embed") and hasattr(model, "predict_embedded"):
         return model, str(getattr(model, "source", type(model).__name__))
@@ -187,7 +189,11 @@ def resolve_model(model: Any) -> tuple[Any, str]:
 
 def model_fingerprint(model: Any) -> str | None:
     """sha256 hex of a model's network config and weights (None for objects without a
-    torch network); the same weights give the same fingerprint. Cached per model object."""
+    torch network); the same weights give the same fingerprint. Cached per model object.
+    A model's own ``fingerprint`` (``CostModel.fingerprint``, recorded in ONNX exports) wins."""
+    own = getattr(model, "fingerprint", None)
+    if isinstance(own, str):
+        return own
     net = getattr(model, "net", None)
     if net is None or not hasattr(net, "state_dict"):
         return None
@@ -266,7 +272,8 @@ class MapPlanResult:
         roadmap: the :class:`MapRoadmap` (map, cost map, roadmap) that answered.
         repaired: segments re-planned on the original map after a collision check failed.
         timings: milliseconds per stage (load, resample, model, predict, build, query, ...).
-        interpretation: what the model read from the instruction (None for now).
+        interpretation: what the model read from the instruction, with its "relevance"
+            verdict (None without a model).
     """
 
     success: bool
@@ -642,11 +649,14 @@ def build_map_roadmap(map_path_or_grid: Any, instruction: str | None = None, *, 
             instruction, the map's own resolution with a cost map or none.
         k: neighbours per roadmap node.
         tile, margin: tiled prediction window and context (working px).
-        force: reserved for the instruction relevance check (no check is made yet).
+        force: plan even when the instruction looks unrelated or ambiguous
+            (:func:`igprm.understanding.relevance.check_relevance`; skipped with a cost map).
         progress: show a progress bar while predicting tiles.
 
     Raises:
         MapError, CostMapError, ModelError, InstructionError, ParameterError: bad input.
+        IrrelevantInstructionError, AmbiguousInstructionError (both InstructionError): the
+            instruction was refused by the relevance check (unless ``force``).
     """
     t = time.perf_counter()
     _check_request(instruction, cost, planner, seed)
@@ -696,6 +706,13 @@ def _prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, mode
         timings["model_ms"] = (time.perf_counter() - t) * 1e3
         if scale is None:
             scale = model_scale(cost_model)
+    relevance = None
+    if cost_model is not None and hasattr(cost_model, "interpret"):
+        from igprm.understanding.relevance import check_relevance
+
+        t = time.perf_counter()
+        relevance = check_relevance(instruction, cost_model, force=force)  # refuses before any work
+        timings["relevance_ms"] = (time.perf_counter() - t) * 1e3
     t = time.perf_counter()
     rs = choose_resampling(grid.resolution, scale)
     working_shape = rs.working_shape(grid.shape)
@@ -712,8 +729,8 @@ def _prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, mode
         t = time.perf_counter()
         interpretation = cost_model.interpret(instruction).to_dict()
         timings["interpret_ms"] = (time.perf_counter() - t) * 1e3
-    if force:
-        logger.debug("force=True: no relevance check is made yet")
+        if relevance is not None:
+            interpretation["relevance"] = relevance.summary()
 
     t = time.perf_counter()
     free = int(working.free.sum())

@@ -11,7 +11,15 @@ Reports (``--json``: one JSON object as the last line):
   < 0.5 for ``shortest``); null when no synthetic cost model can be loaded;
 * ``embed_ms``: median time to embed one new sentence with the bundled adapted embedder, warm;
 * ``interpret_cold_s``: wall time of a fresh ``igprm interpret --model synthetic TEXT``
-  process (interpreter start included), median of ``--cold-runs``.
+  process (interpreter start included), median of ``--cold-runs``;
+* ``relevance_precision``, ``relevance_recall``: precision and recall of "unrelated"
+  detection by the bundled relevance calibrations on held-out data (the unseen split as
+  relevant, the held-out half of the unrelated sentences as unrelated), ``{"synthetic",
+  "indoor", "pooled"}`` (pooled over the counts of both);
+* ``ambiguous_recall``: share of the held-out ambiguous sentences flagged ambiguous, and
+  ``clear_flagged_rate``: share of the unseen split flagged ambiguous (same keys);
+* ``relevance_ms``: median time of one warm :func:`~igprm.understanding.relevance.assess_relevance`
+  call on a new sentence (bundled synthetic reader).
 """
 
 from __future__ import annotations
@@ -131,6 +139,47 @@ def interpret_cold_s(runs: int = 3) -> float:
     return round(statistics.median(times), 3)
 
 
+def relevance_figures() -> dict[str, Any]:
+    """Held-out relevance and ambiguity figures of the bundled calibrations, per env and pooled:
+    ``{"relevance_precision", "relevance_recall", "ambiguous_recall", "clear_flagged_rate":
+    {env | "pooled": float}, "relevance_details": {env: measurements}}``."""
+    from igprm.understanding.relevance import measure
+
+    details = {env: measure(env) for env in ("synthetic", "indoor")}
+    out: dict[str, Any] = {key: {} for key in ("relevance_precision", "relevance_recall",
+                                               "ambiguous_recall", "clear_flagged_rate")}
+    for env, m in details.items():
+        out["relevance_precision"][env] = m["unrelated_precision"]
+        out["relevance_recall"][env] = m["unrelated_recall"]
+        out["ambiguous_recall"][env] = m["ambiguous_recall"]
+        out["clear_flagged_rate"][env] = m["clear_flagged_rate"]
+    total = lambda group, key: sum(m[group][key] for m in details.values())  # noqa: E731
+    caught, refused = total("counts", "unrelated_caught"), total("counts", "relevant_refused")
+    missed = total("counts", "unrelated_passed")
+    ratio = lambda a, b: round(a / b, 4) if b else None  # noqa: E731
+    out["relevance_precision"]["pooled"] = ratio(caught, caught + refused)
+    out["relevance_recall"]["pooled"] = ratio(caught, caught + missed)
+    out["ambiguous_recall"]["pooled"] = ratio(total("ambiguity_counts", "ambiguous_flagged"),
+                                              total("ambiguity_counts", "ambiguous"))
+    out["clear_flagged_rate"]["pooled"] = ratio(total("ambiguity_counts", "clear_flagged"),
+                                                total("ambiguity_counts", "clear"))
+    out["relevance_details"] = details
+    return out
+
+
+def relevance_ms(runs: int = 30) -> float:
+    """Median ms of one :func:`assess_relevance` call on a sentence not seen before (warm)."""
+    from igprm.understanding.relevance import assess_relevance
+
+    assess_relevance("warm up the relevance check", "synthetic")
+    times = []
+    for i in range(runs):
+        start = time.perf_counter()
+        assess_relevance(f"please take the wider passages, robot number {i}", "synthetic")
+        times.append((time.perf_counter() - start) * 1e3)
+    return round(statistics.median(times), 3)
+
+
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("instructions", help="instruction readout accuracy and speed")
     p.add_argument("--cost-model", help="synthetic cost-model .pt for fixture_frac "
@@ -147,7 +196,7 @@ def run(args: argparse.Namespace) -> int:
     from igprm.commands.common import print_json_line
 
     result: dict[str, Any] = {}
-    steps = tqdm(total=5, desc="bench instructions", disable=not sys.stderr.isatty())
+    steps = tqdm(total=7, desc="bench instructions", disable=not sys.stderr.isatty())
     details = {}
     for env in ("synthetic", "indoor"):
         details[env] = readout(env)
@@ -164,10 +213,17 @@ def run(args: argparse.Namespace) -> int:
     steps.update()
     result["interpret_cold_s"] = interpret_cold_s(args.cold_runs)
     steps.update()
+    relevance = relevance_figures()
+    details["relevance"] = relevance.pop("relevance_details")
+    result.update(relevance)
+    steps.update()
+    result["relevance_ms"] = relevance_ms(args.runs)
+    steps.update()
     steps.close()
     result["details"] = details
     for key in ("synthetic_unseen_acc", "indoor_unseen_acc", "negation_acc", "fixture_frac",
-                "embed_ms", "interpret_cold_s"):
+                "embed_ms", "interpret_cold_s", "relevance_precision", "relevance_recall",
+                "ambiguous_recall", "clear_flagged_rate", "relevance_ms"):
         print(f"{key}: {result[key]}")
     if args.json:
         print_json_line(result)

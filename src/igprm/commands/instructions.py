@@ -2,6 +2,7 @@
 
     igprm instructions report --env synthetic [--model NAME|PATH] [--instructions FILE] [--json]
     igprm instructions adapt --env indoor --out DIR [--seed 0] [--steps N]
+    igprm instructions calibrate --env synthetic [--model NAME|PATH] [--out FILE] [--seed 0] [--json]
 
 ``report`` reads every corpus sentence (and every sentence of FILE, ``{intent: [sentences]}``)
 and prints accuracy and confusion per split plus the nearest-seen cosine distribution of the
@@ -12,6 +13,12 @@ registered embedder name (a reader is then fitted on the seen split first).
 ``adapt`` trains a LoRA adapter on the seen split (supervised contrastive), fits the
 reader over the adapted embeddings and writes ``DIR/adapter.npz`` and ``DIR/reader.npz``
 (copy them into ``igprm/data/adapters/<env>/`` to bundle them).
+
+``calibrate`` sets the relevance threshold and the ambiguity settings of a reader (default:
+the bundled reader of --env) and measures them on held-out data (see
+:mod:`igprm.understanding.relevance`); it writes the calibration JSON to FILE (default: the
+bundled ``igprm/data/adapters/<env>/relevance.json`` for the bundled reader) and prints the
+held-out table.
 """
 
 from __future__ import annotations
@@ -50,6 +57,16 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     a.add_argument("--top-layers", type=int, help="top transformer layers that get LoRA")
     a.add_argument("--json", action="store_true", help="print a JSON summary as the last line")
     a.set_defaults(func=run_adapt)
+
+    c = sub.add_parser("calibrate", help="calibrate the relevance threshold and ambiguity flag")
+    c.add_argument("--env", required=True, choices=("synthetic", "indoor"))
+    c.add_argument("--model", help="reader .npz or cost-model .pt (default: the bundled reader of --env)")
+    c.add_argument("--out", help="calibration JSON to write (default: the bundled relevance.json "
+                                 "when calibrating the bundled reader)")
+    c.add_argument("--seed", type=int, default=0,
+                   help="seed of the unrelated/ambiguous halves and the CV folds (default 0)")
+    c.add_argument("--json", action="store_true", help="print the calibration as one JSON line last")
+    c.set_defaults(func=run_calibrate)
 
 
 def _report_reader(model: str | None, env: str, corpus: str):  # -> Reader
@@ -120,4 +137,34 @@ def run_adapt(args: argparse.Namespace) -> int:
           f"{train_s:.0f} s; unseen accuracy {acc:.3f}; wrote {adapter_path} and {out / READER_FILE}")
     if args.json:
         print_json_line(summary)
+    return 0
+
+
+def run_calibrate(args: argparse.Namespace) -> int:
+    from igprm.errors import ParameterError
+    from igprm.understanding.relevance import bundled_calibration_path, calibrate
+
+    model = args.model or args.env
+    if args.out is None and args.model is not None:
+        raise ParameterError("give --out FILE when calibrating another reader than the bundled one")
+    cal = calibrate(model, seed=args.seed, progress=True)
+    if cal.env != args.env:
+        raise ParameterError(f"--model {args.model!r} reads {cal.env} instructions, not {args.env}")
+    out = cal.save(args.out if args.out else bundled_calibration_path(args.env))
+    held, calib = cal.info["heldout"], cal.info["calibration"]
+    print(f"{cal.env} reader {cal.embedder}: threshold {cal.threshold:.4f} (balanced accuracy on "
+          f"{cal.info['counts']['seen']} seen vs {cal.info['counts']['unrelated_calibration']} unrelated "
+          f"calibration sentences); ambiguity: clause >= {cal.clause_confidence:g}, whole <= "
+          f"{cal.whole_confidence:g}")
+    print("| data | unrelated precision | unrelated recall | relevant precision | relevant recall |")
+    print("|---|---|---|---|---|")
+    for name, m in (("calibration: seen (leave-one-out) vs unrelated calibration half", calib),
+                    ("held out: unseen vs unrelated held-out half", held)):
+        print(f"| {name} | {m['unrelated_precision']} | {m['unrelated_recall']} | "
+              f"{m['relevant_precision']} | {m['relevant_recall']} |")
+    print(f"held-out AUC {held['auc']}; ambiguous recall {held['ambiguous_recall']} (held-out half), "
+          f"clear unseen sentences flagged {held['clear_flagged_rate']}")
+    print(f"wrote {out}")
+    if args.json:
+        print_json_line(cal.to_dict())
     return 0

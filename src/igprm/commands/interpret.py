@@ -4,9 +4,12 @@
     igprm interpret --model indoor --file sentences.txt --json
 
 ``--file`` holds one sentence a line, or the JSON object ``{intent: [sentences]}`` that
-``igprm evaluate --instructions`` takes (then the accuracy is reported too). With
-``--json`` the last line is ``{"sentences": [{"text", "intent", "probabilities", "nearest",
-"similarity", ...}], "accuracy"}`` (accuracy null unless the file carries intents).
+``igprm evaluate --instructions`` takes (then the accuracy is reported too). Each line also
+gives the relevance verdict (relevant, ambiguous or unrelated: see
+:mod:`igprm.understanding.relevance`). With ``--json`` the last line is ``{"sentences":
+[{"text", "intent", "probabilities", "nearest", "similarity", ..., "relevance": {"verdict",
+"score", "threshold", "message", ...}}], "accuracy"}`` (accuracy null unless the file
+carries intents).
 """
 
 from __future__ import annotations
@@ -54,6 +57,7 @@ def read_sentence_file(path: str | Path, env: str) -> tuple[list[str], list[str]
 def run(args: argparse.Namespace) -> int:
     from igprm.errors import ParameterError
     from igprm.understanding.api import load_reader
+    from igprm.understanding.relevance import assess_relevance
 
     if args.file and args.texts:
         raise ParameterError("give instructions as TEXT arguments or with --file, not both")
@@ -65,16 +69,18 @@ def run(args: argparse.Namespace) -> int:
     if args.file:
         texts, expected = read_sentence_file(args.file, reader.env)
     results = reader.read(texts)
-    rows = [r.to_dict() for r in results]
+    verdicts = [assess_relevance(t, reader) for t in texts]
+    rows = [{**r.to_dict(), "relevance": v.to_dict()} for r, v in zip(results, verdicts)]
     accuracy = None
     if expected is not None:
         for row, want in zip(rows, expected):
             row["expected"] = want
         accuracy = round(sum(r["intent"] == r["expected"] for r in rows) / len(rows), 4)
-    for r in results:
-        probs = ", ".join(f"{k} {v:.2f}" for k, v in r.probabilities.items())
+    for r, v in zip(results, verdicts):
+        probs = ", ".join(f"{k} {p:.2f}" for k, p in r.probabilities.items())
         print(f"{r.text!r} -> {r.intent} ({probs}); nearest training sentence "
               f"{r.nearest!r} ({r.nearest_intent}, cosine {r.similarity:.2f})")
+        print(f"    {v.verdict}: {v.message}")
     if accuracy is not None:
         print(f"accuracy {accuracy:.3f} over {len(rows)} sentences")
     if args.json:

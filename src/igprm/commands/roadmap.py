@@ -1,7 +1,8 @@
 """``igprm roadmap build|query``: build a cost map and roadmap once, answer many queries.
 
 ``build`` writes one ``.npz`` (see :mod:`igprm.planning.roadmap_io`) that records the map's
-hash, the instruction and the model; ``query`` reuses it without the model and, with
+hash, the instruction and the model (an instruction the relevance check refuses exits 1
+unless ``--force``); ``query`` reuses it without the model and, with
 ``--map``, refuses a map that is not the one it was built on.
 """
 
@@ -49,6 +50,7 @@ def run_build(args: argparse.Namespace) -> int:
     print(json.dumps(to_jsonable({
         "roadmap": str(out), "map_hash": prepared.map_hash, "instruction": prepared.instruction,
         "model": prepared.model_name, "model_hash": prepared.model_hash, "planner": prepared.planner,
+        "interpretation": prepared.interpretation,
         "nodes": rm.n_nodes, "edges": rm.n_edges, "seed": prepared.seed,
         "working": {"width": prepared.working.width, "height": prepared.working.height,
                     "resolution": prepared.working.resolution},
