@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 TORCH := torch==2.13.0
 
-.PHONY: demo test test-all bench clean-venv
+.PHONY: demo test test-all bench serve browser clean-venv
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -18,14 +18,23 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(BIN)/igprm demo --out out/demo.png
 
-test: $(STAMP)
+# Headless Chromium for tests/test_browser.py (Debian package; skipped only where absent).
+browser:
+	@command -v chromium >/dev/null || { SUDO=$$([ "$$(id -u)" -eq 0 ] || echo sudo); \
+		$$SUDO apt-get update -q && \
+		$$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends chromium; }
+
+test: $(STAMP) browser
 	$(BIN)/python -m pytest
 
-test-all: $(STAMP)
+test-all: $(STAMP) browser
 	$(BIN)/python -m pytest -m ''
 
 bench: $(STAMP)
 	$(BIN)/igprm bench planning
+
+serve: $(STAMP)
+	$(BIN)/igprm serve
 
 clean-venv:
 	rm -rf $(VENV)

@@ -1,0 +1,225 @@
+"""The FastAPI app of ``igprm serve``: one page (``/``) and a JSON API under ``/api``
+(documented in docs/web.md).
+
+Blocking work (model inference, planning, image decoding and encoding) runs in worker
+threads through one bounded :class:`anyio.CapacityLimiter`, under a per-request timeout
+(504 when exceeded, the event loop keeps serving). Every refusal is JSON
+``{"error": code, "detail": sentence, ...}`` with a 4xx status.
+"""
+
+from __future__ import annotations
+
+import functools
+import logging
+from pathlib import Path
+from typing import Any, Callable, Literal, TypeVar
+
+import anyio
+import anyio.to_thread
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import FileResponse, JSONResponse, Response
+from fastapi.staticfiles import StaticFiles
+from pydantic import BaseModel, ConfigDict, Field
+from starlette.datastructures import UploadFile
+from starlette.exceptions import HTTPException as StarletteHTTPException
+
+from igprm import __version__
+from igprm.serve.engine import PlanEngine, PlanQuery
+from igprm.serve.http_errors import ApiError
+from igprm.serve.limits import BodyLimitMiddleware
+from igprm.serve.maps import MapStore
+from igprm.serve.results import ResultStore
+from igprm.serve.settings import Settings
+
+logger = logging.getLogger(__name__)
+
+STATIC_DIR = Path(__file__).resolve().parent / "static"
+T = TypeVar("T")
+EngineFactory = Callable[[Settings, MapStore, ResultStore], PlanEngine]
+
+
+class PlanBody(BaseModel):
+    """``POST /api/plan`` body: start and goal in pixels (x, y) of the map image by default."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    map: str = Field(min_length=1, max_length=200)
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    coordinates: Literal["pixels", "world"] = "pixels"
+    instruction: str | None = None
+    instructions: list[str] | None = None
+    nodes: int | None = None
+    model: str = "synthetic"
+    seed: int = Field(0, ge=0, le=2**32 - 1)
+    force: bool = False
+
+    def query(self) -> PlanQuery:
+        if (self.instruction is None) == (self.instructions is None):
+            raise ApiError(422, "invalid_instruction",
+                           "give either 'instruction' (one sentence) or 'instructions' (a list, compare mode)")
+        texts = [self.instruction] if self.instruction is not None else list(self.instructions or [])
+        if not texts:
+            raise ApiError(422, "invalid_instruction", "'instructions' is empty: give at least one sentence")
+        return PlanQuery(self.map, self.start, self.goal, tuple(texts),  # type: ignore[arg-type]
+                         self.coordinates == "pixels", self.nodes, self.model, self.seed, self.force)
+
+
+def _validation_detail(errors: list[dict[str, Any]]) -> str:
+    parts = []
+    for err in errors[:5]:
+        loc = ".".join(str(p) for p in err.get("loc", ()) if p != "body") or "body"
+        parts.append(f"{loc}: {err.get('msg', 'invalid')}")
+    return "; ".join(parts) or "the request is malformed"
+
+
+def _error_response(exc: ApiError) -> JSONResponse:
+    return JSONResponse(exc.body(), status_code=exc.status)
+
+
+def create_app(settings: Settings | None = None, *, engine_factory: EngineFactory = PlanEngine) -> FastAPI:
+    """The web app with ``settings`` (defaults: :class:`Settings`). ``engine_factory``
+    builds the planning engine from (settings, maps, results); tests pass a slow one."""
+    settings = settings or Settings()
+    maps = MapStore(settings.max_map_pixels, settings.upload_cache)
+    results = ResultStore(settings.result_cache)
+    engine = engine_factory(settings, maps, results)
+    app = FastAPI(title="igprm", version=__version__, description="Instruction-guided path planning")
+    app.state.settings, app.state.maps, app.state.results, app.state.engine = settings, maps, results, engine
+    limiter: list[anyio.CapacityLimiter] = []
+
+    def upload_limit(scope: dict[str, Any]) -> int:
+        is_upload = scope.get("method") == "POST" and scope.get("path", "").rstrip("/") == "/api/maps"
+        return settings.max_upload_bytes if is_upload else settings.max_json_bytes
+
+    app.add_middleware(BodyLimitMiddleware, limit_for=upload_limit)
+
+    async def blocking(fn: Callable[..., T], *args: Any) -> T:
+        """Run ``fn(*args)`` in a worker thread within the request timeout (504 after)."""
+        if not limiter:
+            limiter.append(anyio.CapacityLimiter(settings.worker_threads))
+        try:
+            with anyio.fail_after(settings.timeout_s):
+                return await anyio.to_thread.run_sync(functools.partial(fn, *args), limiter=limiter[0],
+                                                      abandon_on_cancel=True)
+        except TimeoutError:
+            raise ApiError(504, "timeout", f"the request took longer than the server's limit of "
+                                           f"{settings.timeout_s:g} s (igprm serve --timeout-s); a repeat "
+                                           "may be faster once the roadmap is cached") from None
+
+    # ------------------------------------------------------------------ errors
+    @app.exception_handler(ApiError)
+    async def _api_error(request: Request, exc: ApiError) -> JSONResponse:
+        return _error_response(exc)
+
+    @app.exception_handler(RequestValidationError)
+    async def _validation_error(request: Request, exc: RequestValidationError) -> JSONResponse:
+        errors = [{k: v for k, v in e.items() if k in ("loc", "msg", "type")} for e in exc.errors()]
+        return _error_response(ApiError(422, "invalid_request", _validation_detail(errors), errors=errors))
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http_error(request: Request, exc: StarletteHTTPException) -> JSONResponse:
+        code = {404: "not_found", 405: "method_not_allowed"}.get(exc.status_code, "bad_request")
+        return JSONResponse({"error": code, "detail": str(exc.detail)}, status_code=exc.status_code)
+
+    @app.exception_handler(Exception)
+    async def _internal_error(request: Request, exc: Exception) -> JSONResponse:
+        logger.exception("internal error on %s %s", request.method, request.url.path)
+        return JSONResponse({"error": "internal_error", "detail": f"{type(exc).__name__}: {exc}"}, status_code=500)
+
+    # ------------------------------------------------------------------ page
+    @app.get("/", include_in_schema=False)
+    async def index() -> FileResponse:
+        return FileResponse(STATIC_DIR / "index.html", media_type="text/html")
+
+    app.mount("/static", StaticFiles(directory=STATIC_DIR), name="static")
+
+    # ------------------------------------------------------------------ API
+    @app.get("/api/health")
+    async def health() -> dict[str, Any]:
+        return {"status": "ok", "version": __version__, "limits": settings.limits(),
+                "models": list(engine.models)}
+
+    @app.get("/api/models")
+    async def models() -> dict[str, Any]:
+        info = await blocking(engine.model_info)
+        default = "synthetic" if "synthetic" in engine.models else (engine.models[0] if engine.models else None)
+        return {"models": info, "default": default}
+
+    @app.get("/api/maps")
+    async def list_maps() -> dict[str, Any]:
+        return {"maps": [e.to_dict() for e in maps.list()]}
+
+    @app.get("/api/maps/{map_id}")
+    async def get_map(map_id: str) -> dict[str, Any]:
+        return maps.get(map_id).to_dict()
+
+    @app.get("/api/maps/{map_id}/image")
+    async def map_image(map_id: str) -> Response:
+        entry = maps.get(map_id)
+        return Response(await blocking(entry.png), media_type="image/png")
+
+    @app.post("/api/maps", status_code=201)
+    async def upload_map(request: Request) -> dict[str, Any]:
+        form = await request.form(max_files=2, max_fields=8)
+        image = form.get("image")
+        if not isinstance(image, UploadFile):
+            raise ApiError(400, "invalid_map", "send the map as multipart/form-data with a file field 'image' "
+                                               "(PGM or PNG) and optionally 'yaml' (its map_server YAML)")
+        data = await image.read()
+        yaml_field = form.get("yaml")
+        yaml_text: bytes | None
+        if isinstance(yaml_field, UploadFile):
+            yaml_text = await yaml_field.read()
+        elif isinstance(yaml_field, str) and yaml_field.strip():
+            yaml_text = yaml_field.encode()
+        else:
+            yaml_text = None
+        resolution = _resolution(form.get("resolution"))
+        entry = await blocking(maps.add_upload, data, image.filename or "map", yaml_text, resolution)
+        return entry.to_dict()
+
+    @app.post("/api/plan")
+    async def plan(body: PlanBody) -> JSONResponse:
+        # a JSONResponse skips FastAPI's recursive encoder: the roadmap lists are plain already
+        return JSONResponse(await blocking(engine.plan, body.query()))
+
+    @app.get("/api/results/{result_id}/cost.png")
+    async def result_cost(result_id: str) -> Response:
+        stored = results.get(result_id)
+        return Response(await blocking(stored.cost_png), media_type="image/png")
+
+    @app.get("/api/results/{result_id}/path.yaml")
+    async def result_path_yaml(result_id: str) -> Response:
+        text = results.get(result_id).path_yaml()
+        return Response(text, media_type="application/yaml",
+                        headers={"Content-Disposition": f'attachment; filename="path-{result_id}.yaml"'})
+
+    @app.get("/api/results/{result_id}/path.json")
+    async def result_path_json(result_id: str) -> Response:
+        text = results.get(result_id).path_json()
+        return Response(text, media_type="application/json",
+                        headers={"Content-Disposition": f'attachment; filename="path-{result_id}.json"'})
+
+    @app.get("/api/results/{result_id}/nav2_mask.zip")
+    async def result_mask(result_id: str) -> Response:
+        stored = results.get(result_id)
+        data = await blocking(stored.mask_zip)
+        return Response(data, media_type="application/zip",
+                        headers={"Content-Disposition": f'attachment; filename="nav2_mask-{result_id}.zip"'})
+
+    return app
+
+
+def _resolution(value: Any) -> float | None:
+    """The optional ``resolution`` form field (m/px) of a bare-image upload."""
+    if value is None or (isinstance(value, str) and not value.strip()):
+        return None
+    try:
+        res = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ApiError(400, "invalid_map", f"resolution must be a number of metres per pixel, got {value!r}") from None
+    if not (res > 0 and res < float("inf")):
+        raise ApiError(400, "invalid_map", f"resolution must be a positive number of metres per pixel, got {value!r}")
+    return res

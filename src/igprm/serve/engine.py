@@ -1,0 +1,309 @@
+"""The work behind ``POST /api/plan``: check the request, read each instruction (relevance
+and "understood as"), prepare or reuse the roadmap of (map, instruction, model, nodes,
+seed), query it, and turn the result into JSON for the page.
+
+Everything here is blocking (torch, numpy, scipy); the app runs it in worker threads.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from igprm.envs import ENVS, INTENTS
+from igprm.errors import IgprmError, InstructionError
+from igprm.serve.http_errors import ApiError, from_library_error
+from igprm.serve.lru import BuildCache, LRUStore
+from igprm.serve.maps import MapEntry, MapStore
+from igprm.serve.results import ResultStore, StoredResult
+from igprm.serve.settings import Settings
+
+logger = logging.getLogger(__name__)
+
+#: Seen sentences per intent offered as examples on the page.
+EXAMPLES_PER_INTENT = 3
+#: Digits kept in drawn coordinates (pixels).
+DRAW_DIGITS = 2
+RELEVANCE_MODULE = "igprm.understanding.relevance"
+#: Relevance verdicts kept, keyed by (instruction, model).
+VERDICT_CACHE = 1024
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """A cached roadmap (:class:`~igprm.pipeline.MapRoadmap`), its drawing JSON, and the
+    lock its queries take (they fill the roadmap's lazy lookup tables)."""
+
+    roadmap: Any
+    drawing: dict[str, Any]
+    lock: threading.Lock = field(default_factory=threading.Lock, compare=False, repr=False)
+
+
+@dataclass(frozen=True)
+class PlanQuery:
+    """A checked plan request.
+
+    Attributes:
+        map_id: the map; start, goal: (x, y) in pixels of the map image (``pixels``) or
+            world metres of the map frame (``pixels`` False).
+        instructions: one or more sentences (several: compare mode).
+        nodes: roadmap nodes (None: sized by free area); model: bundled model name;
+        seed: roadmap seed; force: plan even when the relevance check refuses.
+    """
+
+    map_id: str
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    instructions: tuple[str, ...]
+    pixels: bool = True
+    nodes: int | None = None
+    model: str = "synthetic"
+    seed: int = 0
+    force: bool = False
+
+
+def available_models() -> tuple[str, ...]:
+    """Bundled cost models that have an environment (and so examples and a reader)."""
+    from igprm.model.costmodel import CostModel
+
+    return tuple(n for n in CostModel.available_pretrained() if n in ENVS)
+
+
+def examples(env: str, per_intent: int = EXAMPLES_PER_INTENT) -> dict[str, list[str]]:
+    """A few seen training sentences per intent of ``env`` (paper corpus first)."""
+    from igprm.instructions.corpus import load_corpus
+
+    out: dict[str, list[str]] = {intent: [] for intent in INTENTS[env]}
+    for corpus in ("paper", "extended"):
+        for intent, texts in load_corpus(env, corpus).by_intent("seen").items():
+            for text in texts:
+                if len(out[intent]) < per_intent and text not in out[intent]:
+                    out[intent].append(text)
+    return out
+
+
+def _relevance_api() -> Any | None:
+    """The relevance module, or None while it is not installed."""
+    import importlib
+
+    try:
+        return importlib.import_module(RELEVANCE_MODULE)
+    except ModuleNotFoundError as exc:
+        if exc.name == RELEVANCE_MODULE:
+            return None
+        raise
+
+
+def _relevance_dict(rel: Any) -> dict[str, Any]:
+    return rel.to_dict() if hasattr(rel, "to_dict") else dict(rel)
+
+
+class PlanEngine:
+    """Plans requests on the maps of ``maps`` and keeps their results in ``results``."""
+
+    def __init__(self, settings: Settings, maps: MapStore, results: ResultStore) -> None:
+        self.settings = settings
+        self.maps = maps
+        self.results = results
+        self.models = available_models()
+        self.roadmaps: BuildCache[tuple[Any, ...], Any] = BuildCache(settings.roadmap_cache)
+        self._model_lock = threading.Lock()
+        self._warm: set[str] = set()
+        self._verdicts: LRUStore[tuple[str, str], Any] = LRUStore(VERDICT_CACHE)
+
+    # ------------------------------------------------------------------ models
+    def check_model(self, name: str) -> str:
+        if name not in self.models:
+            raise ApiError(422, "invalid_model", f"unknown model {name!r}; available: {', '.join(self.models)}")
+        return name
+
+    def model(self, name: str) -> Any:
+        """The bundled cost model ``name``, loaded once (its embedder too)."""
+        from igprm.pipeline import resolve_model
+
+        with self._model_lock:
+            model, _ = resolve_model(self.check_model(name))
+            if name not in self._warm:
+                model.embed("warm up")  # loads the sentence embedder once, here, under the lock
+                self._warm.add(name)
+        return model
+
+    def model_info(self) -> list[dict[str, Any]]:
+        return [{"name": n, "env": n, "intents": list(INTENTS[n]), "examples": examples(n)} for n in self.models]
+
+    # ------------------------------------------------------------------ relevance
+    def relevance(self, text: str, model: str) -> Any | None:
+        """The relevance verdict of ``text`` under the cost model ``model`` (None without
+        the module), judged by the reader of that model's embedder, as the pipeline's own
+        check and its "understood as" readout do; kept per (text, model)."""
+        api = _relevance_api()
+        if api is None:
+            return None
+        verdict = self._verdicts.get((text, model))
+        if verdict is None:
+            verdict = api.assess_relevance(text, model=self.model(model))
+            self._verdicts.put((text, model), verdict)
+        return verdict
+
+    def _refusal(self, rel: Any, text: str, index: int) -> ApiError:
+        info = _relevance_dict(rel)
+        return ApiError(422, "instruction_refused", str(info.get("message") or f"instruction {text!r} refused"),
+                        verdict=info.get("verdict"), closest_intents=list(info.get("closest_intents") or []),
+                        relevance=info, instruction=text, index=index)
+
+    # ------------------------------------------------------------------ planning
+    def scale_for(self, model: Any, entry: MapEntry) -> float | None:
+        """Working scale: the model's recorded training scale, else the map's own pixels
+        (the synthetic model was trained on maps in pixels, with no metric scale)."""
+        if (getattr(model, "data", {}) or {}).get("pixel_scale_source") == "manifest":
+            return None
+        return entry.resolution
+
+    def prepare(self, entry: MapEntry, text: str, model_name: str, nodes: int | None, seed: int,
+                force: bool) -> tuple[Prepared, bool, float]:
+        """(prepared roadmap, cache hit, ms) for the map and instruction (built once per key)."""
+        from igprm.pipeline import build_map_roadmap
+
+        t = time.perf_counter()
+        key = (entry.id, text, model_name, nodes, seed)
+
+        def build() -> Prepared:
+            model = self.model(model_name)
+            roadmap = build_map_roadmap(entry.grid(), text, model=model, nodes=nodes, seed=seed,
+                                        scale=self.scale_for(model, entry), force=force)
+            return Prepared(roadmap, roadmap_json(roadmap, self.settings.max_draw_edges))
+
+        prepared, hit = self.roadmaps.get_or_build(key, build)
+        return prepared, hit, (time.perf_counter() - t) * 1e3
+
+    def plan(self, query: PlanQuery) -> dict[str, Any]:
+        """Plan every instruction of ``query``; the JSON response of ``POST /api/plan``.
+
+        Raises:
+            ApiError: 404 unknown map, 413 map above the cap, 422 bad points, instructions,
+                parameters or a refused instruction.
+        """
+        t0 = time.perf_counter()
+        s = self.settings
+        entry = self.maps.get(query.map_id)
+        model_name = self.check_model(query.model)
+        if not 1 <= len(query.instructions) <= s.max_instructions:
+            raise ApiError(422, "invalid_instruction", f"give 1 to {s.max_instructions} instructions, "
+                                                       f"got {len(query.instructions)}")
+        if query.nodes is not None and not 2 <= query.nodes <= s.max_nodes:
+            raise ApiError(422, "invalid_parameter", f"nodes must lie in 2..{s.max_nodes}, got {query.nodes}")
+        try:
+            from igprm.embed import check_instruction
+            from igprm.pipeline import map_point
+
+            grid = entry.grid()
+            start = map_point(grid, query.start, "start", pixels=query.pixels)
+            goal = map_point(grid, query.goal, "goal", pixels=query.pixels)
+            texts = []
+            for i, raw in enumerate(query.instructions):
+                try:
+                    texts.append(check_instruction(raw))
+                except InstructionError as exc:
+                    where = f"instruction {i + 1}: " if len(query.instructions) > 1 else ""
+                    raise from_library_error(InstructionError(f"{where}{exc}"), index=i) from None
+            verdicts = []
+            for i, text in enumerate(texts):
+                rel = self.relevance(text, model_name)
+                if rel is not None and not rel.ok and not query.force:
+                    raise self._refusal(rel, text, i)
+                verdicts.append(rel)
+            out = [self._plan_one(entry, text, rel, model_name, query, start, goal, i)
+                   for i, (text, rel) in enumerate(zip(texts, verdicts))]
+        except IgprmError as exc:
+            raise from_library_error(exc) from None
+        return {"map": entry.to_dict(), "model": model_name, "seed": query.seed, "nodes": query.nodes,
+                "coordinates": "pixels" if query.pixels else "world",
+                "start": {"pixels": start.tolist(), "world": grid.pixel_to_world(start).tolist()},
+                "goal": {"pixels": goal.tolist(), "world": grid.pixel_to_world(goal).tolist()},
+                "results": out, "server_ms": round((time.perf_counter() - t0) * 1e3, 3)}
+
+    def _plan_one(self, entry: MapEntry, text: str, rel: Any, model_name: str, query: PlanQuery,
+                  start: np.ndarray, goal: np.ndarray, index: int) -> dict[str, Any]:
+        try:
+            prepared, hit, prep_ms = self.prepare(entry, text, model_name, query.nodes, query.seed, query.force)
+        except InstructionError:  # the pipeline's own relevance refusal
+            rel = self.relevance(text, model_name)
+            if rel is not None and not rel.ok:
+                raise self._refusal(rel, text, index) from None
+            raise
+        with prepared.lock:
+            result = prepared.roadmap.query(start, goal, pixels=True)
+        stored = self.results.add(entry.id, text, model_name, result)
+        return result_json(stored, rel, prepared.drawing, hit=hit, prepare_ms=prep_ms)
+
+
+def _thin(n: int, limit: int, seed: int = 0) -> np.ndarray:
+    """Sorted indices of at most ``limit`` of ``n`` items (all when n <= limit; a fixed
+    random subset otherwise)."""
+    if n <= limit:
+        return np.arange(n)
+    return np.sort(np.random.default_rng(seed).choice(n, size=limit, replace=False))
+
+
+def roadmap_json(map_roadmap: Any, max_edges: int) -> dict[str, Any]:
+    """Roadmap nodes and edges in original-map pixels for drawing, at most ``max_edges``
+    of each (a fixed subset, flagged ``thinned``)."""
+    rm = map_roadmap.roadmap
+    if rm is None:
+        return {"nodes": [], "segments": [], "total_nodes": 0, "total_edges": 0, "thinned": False}
+    pts = map_roadmap.resampling.to_original(rm.points)
+    node_idx = _thin(len(pts), max_edges)
+    edge_idx = _thin(len(rm.edges), max_edges)
+    e = rm.edges[edge_idx]
+    segments = np.concatenate([pts[e[:, 0]], pts[e[:, 1]]], axis=1) if len(e) else np.zeros((0, 4))
+    return {"nodes": np.round(pts[node_idx], DRAW_DIGITS).tolist(),
+            "segments": np.round(segments, DRAW_DIGITS).tolist(),
+            "total_nodes": int(len(pts)), "total_edges": int(len(rm.edges)),
+            "thinned": bool(len(node_idx) < len(pts) or len(edge_idx) < len(rm.edges))}
+
+
+def result_json(stored: StoredResult, relevance: Any, drawing: dict[str, Any], *, hit: bool,
+                prepare_ms: float) -> dict[str, Any]:
+    """The JSON of one planned instruction (see docs/web.md); ``drawing`` is the
+    :func:`roadmap_json` of its roadmap (plain lists, added as they are)."""
+    from igprm.commands.common import to_jsonable
+
+    result = stored.result
+    summary = result.summary()
+    interpretation = dict(summary.get("interpretation") or {}) or None
+    if relevance is not None:
+        rel = _relevance_dict(relevance)
+    else:  # the pipeline's own verdict, when it records one
+        rel = (interpretation or {}).get("relevance")
+    if interpretation is not None and interpretation.get("relevance") is None:
+        interpretation["relevance"] = rel
+    timings = dict(summary["timings"])
+    timings["prepare_ms"] = round(prepare_ms, 3)
+    out = to_jsonable({
+        "id": stored.id,
+        "instruction": stored.instruction,
+        "model": stored.model,
+        "success": summary["success"],
+        "message": summary["message"],
+        "path": summary["path"],
+        "metrics": {"success": summary["success"], "length_px": summary["length"],
+                    "length_m": summary["length_m"], "cost": summary["cost"],
+                    "points": int(len(result.path_pixels)), "repaired_segments": summary["repaired_segments"],
+                    "grid_fallback": summary["grid_fallback"], "nodes": summary["roadmap"]["nodes"],
+                    "edges": summary["roadmap"]["edges"]},
+        "interpretation": interpretation,
+        "relevance": rel,
+        "working": summary["working"],
+        "cost_map": {"url": stored.downloads()["cost_png"], "width": result.grid.width,
+                     "height": result.grid.height},
+        "downloads": stored.downloads(),
+        "cached": bool(hit),
+        "timings": timings,
+    })
+    out["roadmap"] = drawing
+    return out

@@ -1,0 +1,181 @@
+"""End-to-end: the real server on 127.0.0.1 driven by headless Chromium (Playwright with the
+system browser). Loads the page, clicks start and goal on the canvas, types an instruction,
+plans, and checks the drawn path and the JSON behind it. Saves a screenshot: into
+docs/images/web.png when IGPRM_UPDATE_DOCS=1, else into the test's tmp_path.
+
+Needs /usr/bin/chromium (Debian package ``chromium``); skipped with that reason without it.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any, Iterator
+
+import numpy as np
+import pytest
+
+CHROMIUM = Path("/usr/bin/chromium")
+DOCS_SHOT = Path(__file__).resolve().parents[1] / "docs" / "images" / "web.png"
+
+pytestmark = [
+    pytest.mark.browser,
+    pytest.mark.skipif(not CHROMIUM.exists(), reason="headless Chromium not installed at /usr/bin/chromium "
+                                                     "(apt-get install chromium)"),
+]
+
+MAP_ID = "synthetic-7"
+INSTRUCTION = "Squeeze through the narrowest gaps you can find."
+PLAN_TIMEOUT_MS = 120_000
+
+
+@pytest.fixture(scope="module")
+def server_url() -> Iterator[str]:
+    from igprm.serve import Settings, create_app
+    from igprm.serve.background import serving
+
+    with serving(create_app(Settings())) as url:
+        yield url
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Any]:
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=str(CHROMIUM), headless=True,
+                               args=["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"])
+        try:
+            yield b
+        finally:
+            b.close()
+
+
+@pytest.fixture()
+def page(browser: Any, server_url: str) -> Iterator[Any]:
+    context = browser.new_context(viewport={"width": 1400, "height": 1000})
+    pg = context.new_page()
+    errors: list[str] = []
+    pg.on("pageerror", lambda exc: errors.append(str(exc)))
+    pg.goto(server_url + "/")
+    pg.wait_for_selector("body[data-state=ready]", timeout=60_000)
+    pg.select_option("#map-select", MAP_ID)
+    pg.wait_for_function(f"window.igprm.state.map && window.igprm.state.map.id === '{MAP_ID}' "
+                         "&& document.body.dataset.state === 'ready'")
+    yield pg
+    context.close()
+    assert not errors, f"JavaScript errors on the page: {errors}"
+
+
+def scene() -> Any:
+    from igprm.envs.synthetic import generate_scene
+
+    return generate_scene(7)
+
+
+def click_map(page: Any, x: float, y: float) -> None:
+    """Click the map canvas at map pixel (x, y)."""
+    at = page.evaluate(f"window.igprm.toClient({x}, {y})")
+    page.mouse.click(at["x"], at["y"])
+
+
+def drawn_path_fraction(page: Any) -> float:
+    """Share of path segment midpoints whose canvas pixel has the path colour."""
+    return page.evaluate("""() => {
+        const res = window.igprm.lastResult.results[0];
+        const c = document.getElementById('map-canvas'), ctx = c.getContext('2d');
+        const hex = window.igprm.pathColor, want = [1, 3, 5].map(i => parseInt(hex.slice(i, i + 2), 16));
+        const pts = res.path.pixels;
+        let hits = 0, n = 0;
+        for (let i = 0; i + 1 < pts.length; i++) {
+            const mx = (pts[i][0] + pts[i + 1][0]) / 2, my = (pts[i][1] + pts[i + 1][1]) / 2;
+            const p = window.igprm.toCanvas(mx, my);
+            const d = ctx.getImageData(Math.floor(p.x), Math.floor(p.y), 1, 1).data;
+            n++;
+            if (Math.abs(d[0] - want[0]) + Math.abs(d[1] - want[1]) + Math.abs(d[2] - want[2]) < 40) hits++;
+        }
+        return n ? hits / n : 0;
+    }""")
+
+
+def test_click_start_and_goal_type_plan_and_see_the_path(page: Any, tmp_path: Path) -> None:
+    sc = scene()
+    (sx, sy), (gx, gy) = sc.start.tolist(), sc.goal.tolist()
+    click_map(page, sx, sy)
+    click_map(page, gx, gy)
+    assert page.evaluate("window.igprm.state.start") == [sx, sy]
+    assert page.evaluate("window.igprm.state.goal") == [gx, gy]
+    page.fill("#nodes", "300")
+    page.fill("#instruction", INSTRUCTION)
+    page.click("#plan-btn")
+    page.wait_for_selector("body[data-state=planned]", timeout=PLAN_TIMEOUT_MS)
+
+    data = page.evaluate("window.igprm.lastResult")
+    assert data["map"]["id"] == MAP_ID and len(data["results"]) == 1
+    result = data["results"][0]
+    assert result["success"], result["message"]
+    path = np.asarray(result["path"]["pixels"])
+    np.testing.assert_allclose(path[0], [sx, sy])
+    np.testing.assert_allclose(path[-1], [gx, gy])
+    for a, b in zip(path[:-1], path[1:]):  # collision-free on the scene's occupancy
+        s = a + np.linspace(0, 1, 400)[:, None] * (b - a)
+        assert not sc.occupancy[np.floor(s[:, 1]).astype(int), np.floor(s[:, 0]).astype(int)].any()
+    assert result["interpretation"]["text"] == INSTRUCTION
+    assert result["metrics"]["nodes"] == 300
+
+    assert drawn_path_fraction(page) >= 0.7
+    understood = page.inner_text("#understood")
+    assert result["interpretation"]["intent"].replace("_", " ") in understood
+    assert "nearest training sentence" in understood
+    hrefs = page.eval_on_selector_all("#downloads a", "els => els.map(e => e.getAttribute('href'))")
+    assert result["downloads"]["path_yaml"] in hrefs and result["downloads"]["nav2_mask_zip"] in hrefs
+
+    out = DOCS_SHOT if os.environ.get("IGPRM_UPDATE_DOCS") == "1" else tmp_path / "web.png"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(out), full_page=True)
+    assert out.stat().st_size > 10_000
+
+
+def test_compare_mode_draws_one_panel_per_instruction(page: Any) -> None:
+    sc = scene()
+    click_map(page, *sc.start.tolist())
+    click_map(page, *sc.goal.tolist())
+    page.check("#compare-mode")
+    texts = ["Take the wider passage through each wall.", "Take the narrower passage through each wall."]
+    page.fill("#instruction", "\n".join(texts))
+    page.click("#plan-btn")
+    page.wait_for_selector("body[data-state=planned]", timeout=PLAN_TIMEOUT_MS)
+    data = page.evaluate("window.igprm.lastResult")
+    assert [r["instruction"] for r in data["results"]] == texts
+    assert page.locator("#compare-results .panel").count() == 2
+    assert page.locator("#compare-results canvas").count() == 2
+
+
+def test_third_click_starts_over_and_walls_are_not_accepted(page: Any) -> None:
+    sc = scene()
+    click_map(page, *sc.start.tolist())
+    click_map(page, *sc.goal.tolist())
+    click_map(page, *sc.goal.tolist())
+    assert page.evaluate("window.igprm.state.goal") is None
+    assert page.evaluate("window.igprm.state.start") == sc.goal.tolist()
+    row, col = np.argwhere(sc.occupancy)[0]
+    click_map(page, col + 0.5, row + 0.5)
+    assert page.evaluate("window.igprm.state.goal") is None
+    assert "obstacle" in page.inner_text("#status")
+
+
+def test_refused_instruction_shows_closest_intents_and_plan_anyway(page: Any) -> None:
+    pytest.importorskip("igprm.understanding.relevance", reason="the relevance module is not installed yet")
+    sc = scene()
+    click_map(page, *sc.start.tolist())
+    click_map(page, *sc.goal.tolist())
+    page.fill("#instruction", "what a lovely day, shall we have tea?")
+    page.click("#plan-btn")
+    page.wait_for_selector("body[data-state=refused]", timeout=PLAN_TIMEOUT_MS)
+    assert page.is_visible("#refusal")
+    assert page.inner_text("#refusal-intents").strip()
+    page.click("#force-btn")
+    page.wait_for_selector("body[data-state=planned]", timeout=PLAN_TIMEOUT_MS)
+    result = page.evaluate("window.igprm.lastResult.results[0]")
+    assert result["relevance"]["verdict"] != "relevant"
+    assert "unrelated" in page.inner_text("#understood") or "ambiguous" in page.inner_text("#understood")
