@@ -156,7 +156,7 @@ def qualitative_figure(split: Any, model: Any, out: str | Path, *, indices: Sequ
     bad = [i for i in idx if not 0 <= int(i) < len(split)]
     if bad:
         raise ParameterError(f"instance index(es) {bad} out of range for a split of {len(split)}")
-    costs = model.predict_batch([instance_grid(split, i) for i in idx], [split.instruction[i] for i in idx])
+    costs = model.predict_batch([instance_grid(split, i, model.pixel_scale) for i in idx], [split.instruction[i] for i in idx])
     panels = []
     for i, cost in zip(idx, costs):
         occ, start, goal = split.occupancy[i], split.start[i], split.goal[i]

@@ -151,7 +151,8 @@ def custom_instructions(split: DatasetSplit, mapping: Mapping[str, Sequence[str]
     return out
 
 
-def instance_grid(split: DatasetSplit, i: int) -> Grid:
-    """Instance ``i`` of ``split`` as a :class:`Grid` with its layers (indoor: step_height)."""
+def instance_grid(split: DatasetSplit, i: int, resolution: float = 1.0) -> Grid:
+    """Instance ``i`` of ``split`` as a :class:`Grid` with its layers (indoor: step_height)
+    and ``resolution`` m/px (dataset instances are at their model's working scale)."""
     layers = {name: split.layers[i, c] for c, name in enumerate(split.layer_names)}
-    return Grid(split.occupancy[i], layers=layers)
+    return Grid(split.occupancy[i], resolution=resolution, layers=layers)
