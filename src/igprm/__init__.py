@@ -6,9 +6,6 @@ model is used).
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
-
 from igprm.errors import (
     AmbiguousInstructionError,
     CostMapError,
@@ -22,6 +19,7 @@ from igprm.errors import (
     PointError,
 )
 from igprm.grid import Grid
+from igprm.lazy import lazy_getattr
 
 __version__ = "0.1.0"
 
@@ -60,10 +58,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'igprm' has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_getattr(__name__, _LAZY, globals())
