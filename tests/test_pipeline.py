@@ -10,7 +10,6 @@ from __future__ import annotations
 import json
 import logging
 import re
-import zlib
 
 import numpy as np
 import pytest
@@ -23,8 +22,7 @@ from scipy import ndimage
 from igprm import Grid, MapError, ParameterError, PointError, load_map
 from igprm.envs import INTENTS
 from igprm.cli import main
-from igprm.embed import Projection, register_embedder
-from igprm.embed.base import Embedder
+from igprm.embed import Projection
 from igprm.exports import load_nav2_mask
 from igprm.mapio import bundled_map_path, save_map
 from igprm.model import CostModel, CostNet
@@ -46,20 +44,12 @@ from igprm.resample import (
     tile_windows,
 )
 
+from fakes import seeded_embedder
+
 EMBEDDER = "fake-dropin-embedder"
 
 
-class FakeEmbedder(Embedder):
-    """A unit vector seeded by the text: deterministic, no model files."""
-
-    name = EMBEDDER
-    dim = 12
-
-    def _embed(self, texts):
-        return np.stack([np.random.default_rng(zlib.crc32(t.encode())).normal(size=self.dim) for t in texts])
-
-
-register_embedder(EMBEDDER, FakeEmbedder, replace=True)
+FakeEmbedder = seeded_embedder(EMBEDDER, 12)
 
 
 def tiny_payload(scale: float = 0.25, source: str = "manifest", seed: int = 0) -> dict:

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import logging
-import zlib
 
 import numpy as np
 import pytest
@@ -19,8 +18,7 @@ from hypothesis import strategies as st
 
 import igprm
 from igprm.cli import main
-from igprm.embed import Projection, get_embedder, register_embedder
-from igprm.embed.base import Embedder
+from igprm.embed import Projection, get_embedder
 from igprm.envs import ENVS, INTENTS
 from igprm.errors import (
     AmbiguousInstructionError,
@@ -40,6 +38,8 @@ from igprm.understanding.reader import Reader
 from igprm.understanding.registry import adapted_name
 from igprm.understanding.relevance import lookup as rel_lookup
 
+from fakes import seeded_embedder
+
 UNRELATED = ["what's the weather like tomorrow", "asdf qwer", "please charge your battery"]
 PARAPHRASES = {
     "synthetic": ["aim for wider paths", "find the shortest route", "keep to the broad corridors",
@@ -51,17 +51,7 @@ AMBIGUOUS = {"synthetic": "take the wide and the narrow passages", "indoor": "Go
 FAKE = "fake-relevance-embedder"
 
 
-class FakeEmbedder(Embedder):
-    """A unit vector seeded by the text: deterministic, no model files."""
-
-    name = FAKE
-    dim = 16
-
-    def _embed(self, texts):
-        return np.stack([np.random.default_rng(zlib.crc32(t.encode())).normal(size=self.dim) for t in texts])
-
-
-register_embedder(FAKE, FakeEmbedder, replace=True)
+FakeEmbedder = seeded_embedder(FAKE, 16)
 
 
 def small_reader(per_intent: int = 12, offset: int = 0) -> Reader:

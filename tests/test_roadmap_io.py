@@ -4,7 +4,6 @@ other maps and damaged files, and the ``igprm roadmap build|query`` commands."""
 from __future__ import annotations
 
 import json
-import zlib
 
 import numpy as np
 import pytest
@@ -12,8 +11,7 @@ import torch
 
 from igprm import Grid, MapError, ParameterError
 from igprm.cli import main
-from igprm.embed import Projection, register_embedder
-from igprm.embed.base import Embedder
+from igprm.embed import Projection
 from igprm.mapio import save_map
 from igprm.model import CostNet
 from igprm.model.checkpoint import make_checkpoint, save_checkpoint
@@ -21,18 +19,12 @@ from igprm.pipeline import build_map_roadmap, model_fingerprint, resolve_model
 from igprm.planning.collision import path_free
 from igprm.planning.roadmap_io import load_map_roadmap, save_map_roadmap
 
+from fakes import seeded_embedder
+
 EMBEDDER = "fake-roadmap-io-embedder"
 
 
-class FakeEmbedder(Embedder):
-    name = EMBEDDER
-    dim = 8
-
-    def _embed(self, texts):
-        return np.stack([np.random.default_rng(zlib.crc32(t.encode())).normal(size=self.dim) for t in texts])
-
-
-register_embedder(EMBEDDER, FakeEmbedder, replace=True)
+FakeEmbedder = seeded_embedder(EMBEDDER, 8)
 
 
 @pytest.fixture(scope="module")
