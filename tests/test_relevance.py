@@ -187,11 +187,16 @@ def test_score_lies_in_its_documented_range_for_any_text(text):
 
 
 # ------------------------------------------------------------------ clauses and data
-def test_clauses_split_at_conjunctions_and_drop_negated_or_one_word_pieces():
+def test_clauses_split_at_conjunctions_and_drop_negated_or_robot_only_pieces():
     assert rel.clauses("take the wide and the narrow passages") == ["take the wide", "the narrow passages"]
     assert rel.clauses("Don't squeeze through, take the big one") == ["take the big one"]
-    assert rel.clauses("Quick, quick, but mind every bump") == ["mind every bump"]
-    assert rel.clauses("go") == []
+    assert rel.clauses("Quick, quick, but mind every bump") == ["Quick", "quick", "mind every bump"]
+    assert rel.clauses("Rush the cart over, but slowly.") == ["Rush the cart over", "slowly"]
+    # pieces that only name the robot say who moves, not how
+    assert rel.clauses("Okay robot dog, hurry up, trolley") == ["hurry up"]
+    assert rel.clauses("Legged robot, climb the steps slowly") == ["climb the steps slowly"]
+    assert rel.clauses("Wheel over at full speed") == ["Wheel over at full speed"]
+    assert rel.clauses(" , ; ") == []
 
 
 def test_unrelated_file_split_is_the_seeded_stratified_split():

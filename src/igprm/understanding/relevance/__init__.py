@@ -17,8 +17,11 @@ terms are the same number. The adapted space alone is a poor judge: supervised c
 training pulls every sentence onto some intent cluster (docs/instructions.md measures it).
 
 **Ambiguity**: the sentence is cut into clauses at punctuation and at but/and/or/yet/while/
-though/although/whereas/however/then; clauses of one word or with a negation cue are dropped
-(a negated fragment read alone flips its meaning). It is ambiguous when one clause gives one
+though/although/whereas/however/then; clauses with a negation cue are dropped (a negated
+fragment read alone flips its meaning), and so are pieces that only name the robot (a robot
+word of ``igprm.instructions.corpus.ROBOT_WORDS`` or robot/bot, with fewer than two other
+words: "robot dog", "okay hexapod"), which a reader reads as the robot's usual manner; a
+one-word piece ("slowly") is a clause. It is ambiguous when one clause gives one
 side of an opposite pair (``instructions/data/ambiguous.json``) a probability of at least
 ``clause_confidence`` and another clause the other side, while the whole sentence gives
 neither side more than ``whole_confidence``.

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Sequence
 
 import numpy as np
@@ -21,15 +22,39 @@ MAX_CLEAR_FLAGGED = 0.03
 
 _CLAUSE_SPLIT = re.compile(
     r"[,;:.!?\u2026]+|\b(?:but|and|or|yet|while|though|although|whereas|however|then)\b", re.I)
+#: Generic words for a robot; with :data:`igprm.instructions.corpus.ROBOT_WORDS` they make up
+#: the words that name the robot rather than say how it should move.
+_GENERIC_ROBOT = (r"robot\w*", r"bots?")
+
+
+@lru_cache(maxsize=1)
+def _robot_words() -> re.Pattern[str]:
+    from igprm.instructions.corpus import ROBOT_WORDS
+
+    words = [w for kind in ROBOT_WORDS.values() for w in kind] + list(_GENERIC_ROBOT)
+    return re.compile(r"\b(?:" + "|".join(words) + r")\b")
+
+
+def _names_only_the_robot(piece: str) -> bool:
+    """Whether ``piece`` names the robot and has fewer than two other words ("robot dog",
+    "okay hexapod"): it says who moves, not how, and a reader reads such a piece as the
+    robot's usual manner."""
+    from igprm.instructions.corpus import normalise
+
+    words = normalise(piece).split()
+    rest = _robot_words().sub(" ", " ".join(words)).split()
+    return len(rest) < len(words) and len(rest) < 2
 
 
 def clauses(text: str) -> list[str]:
     """The clauses of ``text`` that are read on their own for the ambiguity check: pieces
-    between punctuation and conjunctions, of at least two words, without a negation cue."""
+    between punctuation and conjunctions, without a negation cue (a negated fragment read
+    alone flips its meaning), that do not merely name the robot; a one-word piece
+    ("slowly", "quick") is a clause."""
     from igprm.instructions.corpus import has_negation_cue
 
     pieces = (p.strip() for p in _CLAUSE_SPLIT.split(text))
-    return [p for p in pieces if len(p.split()) >= 2 and not has_negation_cue(p)]
+    return [p for p in pieces if p.split() and not has_negation_cue(p) and not _names_only_the_robot(p)]
 
 
 def _side_probabilities(env: str, intents: Sequence[str], probs: np.ndarray) -> np.ndarray:

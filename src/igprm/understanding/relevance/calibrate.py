@@ -185,9 +185,9 @@ def calibrate(model: Any = "synthetic", *, seed: int = 0, progress: bool = False
                                 "sentences in the reader's space and in the base encoder's space",
                   "adapted_weight": ADAPTED_WEIGHT, "range": list(SCORE_RANGE),
                   "seen_leave_one_out_jaccard": NEAR_DUPLICATE_JACCARD},
-        "ambiguity": {"rule": "two clauses (no negation cue, >= 2 words) read as opposite sides with "
-                              "probability >= clause_confidence while the whole sentence gives no side "
-                              "more than whole_confidence",
+        "ambiguity": {"rule": "two clauses (no negation cue, not only naming the robot) read as opposite "
+                              "sides with probability >= clause_confidence while the whole sentence "
+                              "gives no side more than whole_confidence",
                       "opposites": [[list(a), list(b)] for a, b in opposites(env)]},
         "hashes": {"seen": texts_hash(seen), **{name: texts_hash(texts) for name, texts in sets.items()}},
         "counts": {"seen": len(seen), **{name: len(texts) for name, texts in sets.items()}},
