@@ -134,3 +134,9 @@ def test_encoder_fingerprint_is_remembered_but_follows_a_rewrite(tmp_path):
     os.utime(weights, ns=(stat.st_atime_ns, stat.st_mtime_ns + 1_000_000))
     assert weights.stat().st_size == stat.st_size
     assert onnx_backend.source_fingerprint(tmp_path) != first
+
+
+def test_building_the_parser_does_not_import_scipy():
+    code = "import sys, igprm.cli; igprm.cli.build_parser(); print('scipy' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"

@@ -86,7 +86,7 @@ def test_planning_benchmark_with_ompl():
 
 def test_variants_scaling_and_figure(tmp_path):
     var = bench.run_variant_benchmark(maps=1, repeats=1, nodes=60, progress=False)
-    assert len(var["variants"]) == len(bench.VARIANTS) * len(bench.BLURS)
+    assert len(var["variants"]) == len(bench.variants()) * len(bench.BLURS)
     assert [r["floor"] for r in var["floors"]] == list(bench.FLOORS)
     rows = bench.run_scaling_benchmark([30, 60], maps=1, repeats=1, progress=False)
     assert [r["nodes"] for r in rows] == [30, 60] and all(r["igprm_build_ms"] > 0 for r in rows)

@@ -26,15 +26,12 @@ import time
 from dataclasses import dataclass
 from typing import Any, Iterable, Sequence
 
-import numpy as np
-from scipy import ndimage
-from tqdm import tqdm
+from typing import TYPE_CHECKING
 
-from igprm.bench.wallmaps import WallMap, wall_maps
-from igprm.planning.astar import astar
-from igprm.planning.collision import path_free
-from igprm.planning.roadmap import (DEFAULT_K, DEFAULT_UNIFORM_FRACTION, build_roadmap, prm_star_k,
-                                    prm_star_radius)
+import numpy as np
+
+if TYPE_CHECKING:  # the planners (scipy) load on first use, so `igprm --help` stays light
+    from igprm.bench.wallmaps import WallMap
 
 log = logging.getLogger(__name__)
 
@@ -48,6 +45,8 @@ BLURS: dict[str, float] = {"exact": 0.0, "blur 1 px": 1.0, "blur 2 px": 2.0}
 
 def _label(text: str, options: dict[str, Any]) -> str:
     """``text``, marked "(default)" when ``options`` are the IG-PRM defaults."""
+    from igprm.planning.roadmap import DEFAULT_K, DEFAULT_UNIFORM_FRACTION
+
     default = (options.get("policy", "igprm") == "igprm" and options.get("k") == DEFAULT_K
                and options.get("uniform_fraction") == DEFAULT_UNIFORM_FRACTION and "radius" not in options)
     return f"{text} (default)" if default else text
@@ -55,7 +54,7 @@ def _label(text: str, options: dict[str, Any]) -> str:
 
 #: (label, build_roadmap options) of the sampling/connection variants; "prm*" is resolved
 #: per map to the k-PRM* count or the PRM* radius.
-VARIANTS: tuple[tuple[str, dict[str, Any]], ...] = tuple((_label(text, opts), opts) for text, opts in (
+_VARIANT_OPTIONS: tuple[tuple[str, dict[str, Any]], ...] = (
     ("PRM (uniform), k=12", {"policy": "prm", "k": 12}),
     ("PRM (uniform), k=20", {"policy": "prm", "k": 20}),
     ("inverse cost, k=12", {"uniform_fraction": 0.0, "k": 12}),
@@ -66,7 +65,12 @@ VARIANTS: tuple[tuple[str, dict[str, Any]], ...] = tuple((_label(text, opts), op
     ("uniform 0.3, k=20", {"uniform_fraction": 0.3, "k": 20}),
     ("uniform 0.3, k-PRM*", {"uniform_fraction": 0.3, "k": "prm*"}),
     ("uniform 0.5, k=20", {"uniform_fraction": 0.5, "k": 20}),
-))
+)
+
+
+def variants() -> tuple[tuple[str, dict[str, Any]], ...]:
+    """The sampling/connection variants as (label, options), defaults marked."""
+    return tuple((_label(text, opts), opts) for text, opts in _VARIANT_OPTIONS)
 
 
 @dataclass
@@ -100,6 +104,8 @@ def blurred_cost(cost: np.ndarray, sigma: float) -> np.ndarray:
     """The cost map smoothed by a Gaussian of ``sigma`` px, float32 in [0, 1] (0: unchanged)."""
     if sigma <= 0:
         return cost
+    from scipy import ndimage
+
     return np.clip(ndimage.gaussian_filter(cost.astype(np.float64), sigma, mode="nearest"), 0, 1).astype(np.float32)
 
 
@@ -122,6 +128,8 @@ def _median(values: Iterable[float]) -> float | None:
 
 
 def _resolve(options: dict[str, Any], m: WallMap, nodes: int) -> dict[str, Any]:
+    from igprm.planning.roadmap import prm_star_k, prm_star_radius
+
     opts = dict(options)
     if opts.get("k") == "prm*":
         opts["k"] = prm_star_k(nodes)
@@ -133,6 +141,9 @@ def _resolve(options: dict[str, Any], m: WallMap, nodes: int) -> dict[str, Any]:
 def run_ours(m: WallMap, policy: str, nodes: int, seed: int, cost: np.ndarray | None = None,
              **options: Any) -> Run:
     """Time build_roadmap + one query on a wall map (``cost`` defaults to the map's own)."""
+    from igprm.planning.collision import path_free
+    from igprm.planning.roadmap import build_roadmap
+
     plan_cost = (m.cost if cost is None else cost) if policy == "igprm" else None
     clock = _Clock()
     roadmap = build_roadmap(m.occupancy, plan_cost, nodes=nodes, policy=policy, seed=seed, **options)
@@ -146,6 +157,9 @@ def run_ours(m: WallMap, policy: str, nodes: int, seed: int, cost: np.ndarray | 
 
 def run_astar(m: WallMap) -> Run:
     """Time grid A* on a wall map with its own cost."""
+    from igprm.planning.astar import astar
+    from igprm.planning.collision import path_free
+
     clock = _Clock()
     result = astar(m.occupancy, m.cost, m.start, m.goal)
     ms, cpu = clock.stop()
@@ -174,6 +188,7 @@ class OmplPRM:
     def run(self, m: WallMap, nodes: int) -> Run:
         """Grow a PRM to ``nodes`` milestones, then solve (until solved or ``time_limit`` s)."""
         from igprm.integrations.ompl import map_state_space
+        from igprm.planning.collision import path_free
 
         ob, og = self.ob, self.og
         clock = _Clock()
@@ -246,6 +261,11 @@ def run_planning_benchmark(maps: int = 20, repeats: int = 3, nodes: int = 300, s
     solved / honoured fractions over maps x repeats, OMPL's exact-check pass rate and the
     1-minute load average before and after (the machine may be shared).
     """
+    from tqdm import tqdm
+    
+    from igprm.bench.wallmaps import wall_maps
+    from igprm.planning.roadmap import DEFAULT_K, DEFAULT_UNIFORM_FRACTION
+
     load_before = os.getloadavg()[0]
     instances = wall_maps(maps, seed)
     ompl = make_ompl(seed, ompl_resolution) if use_ompl else None
@@ -293,8 +313,12 @@ def run_planning_benchmark(maps: int = 20, repeats: int = 3, nodes: int = 300, s
 def run_variant_benchmark(maps: int = 20, repeats: int = 3, nodes: int = 300, seed: int = 0,
                           progress: bool = True) -> dict[str, list[dict[str, Any]]]:
     """The sampling/connection variants on exact and blurred costs, and the floor sweep."""
+    from tqdm import tqdm
+    
+    from igprm.bench.wallmaps import wall_maps
+
     instances = wall_maps(maps, seed)
-    jobs = [(label, opts, blur) for blur in BLURS for label, opts in VARIANTS]
+    jobs = [(label, opts, blur) for blur in BLURS for label, opts in variants()]
     rows = []
     for label, opts, blur in tqdm(jobs, desc="variants", disable=not progress):
         runs = []
@@ -317,6 +341,10 @@ def run_variant_benchmark(maps: int = 20, repeats: int = 3, nodes: int = 300, se
 def run_scaling_benchmark(node_counts: Sequence[int] = SCALING_NODES, maps: int = 20, repeats: int = 3,
                           seed: int = 0, progress: bool = True) -> list[dict[str, Any]]:
     """Median build and query ms of IG-PRM and PRM against the number of nodes."""
+    from tqdm import tqdm
+    
+    from igprm.bench.wallmaps import wall_maps
+
     instances = wall_maps(maps, seed)
     rows = []
     for n in tqdm(node_counts, desc="scaling", disable=not progress):
