@@ -20,15 +20,14 @@ import hashlib
 import io
 import json
 import logging
-import threading
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
 from igprm.embed import onnx as onnx_backend
-from igprm.embed.base import Embedder
+from igprm.embed.local import Encode, LocalEmbedder, sentence_transformer_encode
 from igprm.errors import ModelError, ParameterError
 from igprm.understanding.encoders import BaseEncoder, base_encoder, load_sentence_transformer
 
@@ -414,10 +413,9 @@ def _export_folder(adapter: Adapter, cache_dir: Path | None) -> Path:
     return onnx_backend.atomic_publish(final, build)
 
 
-BACKENDS = ("auto", "onnx", "torch")
 
 
-class AdaptedEmbedder(Embedder):
+class AdaptedEmbedder(LocalEmbedder):
     """A base encoder with an :class:`Adapter` merged in: float32 (n, D) unit rows.
 
     Args:
@@ -430,31 +428,18 @@ class AdaptedEmbedder(Embedder):
         threads: ONNX Runtime threads (None: its default).
     """
 
+    kind = "adapted-encoder"
+
     def __init__(self, adapter: Adapter, ref: str, backend: str = "auto",
                  cache_dir: str | Path | None = None, threads: int | None = None,
                  batch_size: int = 32) -> None:
-        if backend not in BACKENDS:
-            raise ParameterError(f"unknown backend {backend!r}; expected one of {', '.join(BACKENDS)}")
+        super().__init__(backend, batch_size, cache_dir, threads)
         self.adapter = adapter
         encoder = adapter.encoder
         self.name = f"{encoder.alias}+adapter:{ref}@{adapter.hash[:12]}"
         self.dim = encoder.dim
-        self.requested_backend = backend
-        self.cache_dir = Path(cache_dir).expanduser() if cache_dir is not None else None
-        self.threads = threads
-        self.batch_size = batch_size
-        self._encode: Callable[[list[str]], np.ndarray] | None = None
-        self._backend: str | None = None
-        self._lock = threading.Lock()
 
-    @property
-    def backend(self) -> str:
-        """"onnx" or "torch" (loads the model)."""
-        self._load()
-        assert self._backend is not None
-        return self._backend
-
-    def _load_onnx(self) -> None:
+    def _open_onnx(self) -> Encode:
         if not onnx_backend.runtime_available():
             raise ModelError("the ONNX backend needs onnxruntime and tokenizers")
         check_base(self.adapter)
@@ -464,39 +449,13 @@ class AdaptedEmbedder(Embedder):
         if meta.get("adapter_hash") != self.adapter.hash:
             raise ModelError(f"ONNX export in {folder} is of adapter {str(meta.get('adapter_hash'))[:12]}, "
                              f"expected {self.adapter.hash[:12]}; delete the folder to export again")
-        self._encode = lambda texts: encoder.encode(texts, self.batch_size)
-        self._backend = "onnx"
+        return lambda texts: encoder.encode(texts, self.batch_size)
 
-    def _load_torch(self) -> None:
-        model = merged_sentence_transformer(self.adapter)
+    def _open_torch(self) -> Encode:
+        return sentence_transformer_encode(merged_sentence_transformer(self.adapter), self.batch_size)
 
-        def encode(texts: list[str]) -> np.ndarray:
-            return model.encode(texts, batch_size=self.batch_size, convert_to_numpy=True,
-                                normalize_embeddings=True, show_progress_bar=False)
-
-        self._encode, self._backend = encode, "torch"
-
-    def _load(self) -> None:
-        with self._lock:
-            if self._encode is not None:
-                return
-            if self.requested_backend == "torch":
-                self._load_torch()
-            elif self.requested_backend == "onnx":
-                self._load_onnx()
-            else:
-                try:
-                    self._load_onnx()
-                except ModelError as exc:
-                    if "fingerprint" in str(exc):
-                        raise
-                    logger.warning("ONNX path unavailable for the adapted encoder (%s); using torch", exc)
-                    self._load_torch()
-
-    def _embed(self, texts: list[str]) -> np.ndarray:
-        self._load()
-        assert self._encode is not None
-        return self._encode(texts)
+    def _fatal(self, exc: ModelError) -> bool:
+        return "fingerprint" in str(exc)  # other base weights installed: torch would be wrong too
 
     def __repr__(self) -> str:
         return f"AdaptedEmbedder(name={self.name!r}, backend={self._backend or self.requested_backend!r})"
