@@ -15,10 +15,9 @@ from hypothesis import strategies as st
 
 from igprm import DatasetError, ModelError, ParameterError
 from igprm.cli import main
-from igprm.dataset import build_dataset, load_dataset
+from igprm.dataset import build_dataset, data_hash, load_dataset
 from igprm.embed import Embedder, register_embedder
 from igprm.experiments import evaluate, mean_ci, read_csv
-from igprm.experiments.inputs import data_hash
 from igprm.experiments.rows import CACHE_FILE
 
 FAST = dict(nodes=(50, 150), seeds=2, progress=False)

@@ -16,7 +16,8 @@ import torch
 from igprm import Grid, ModelError, ParameterError
 from igprm.embed import Projection
 from igprm.model import CostModel, CostNet
-from igprm.model.checkpoint import file_sha256, make_checkpoint, read_checkpoint, save_checkpoint
+from igprm.hashing import file_sha256
+from igprm.model.checkpoint import make_checkpoint, read_checkpoint, save_checkpoint
 from igprm.model.export import (
     bundled_checkpoints,
     export_onnx,

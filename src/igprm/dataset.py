@@ -33,7 +33,6 @@ sequential one and the same seed gives byte-identical split files.
 
 from __future__ import annotations
 
-import hashlib
 import io
 import json
 import logging
@@ -42,13 +41,14 @@ import time
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterator, Sequence
+from typing import Any, Iterator, Mapping, Sequence
 
 import numpy as np
 
 from igprm.envs import INTENTS, check_env
 from igprm.envs.base import GT_NODES, Instance, child_seed, generate_instance
 from igprm.errors import DatasetError, ParameterError
+from igprm.hashing import file_sha256, json_sha256
 
 logger = logging.getLogger(__name__)
 
@@ -139,12 +139,17 @@ def _generate(env: str, specs: Sequence[Spec], seen_maps: Any, held_maps: Any) -
 
 
 # ----------------------------------------------------------------------------- files
-def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
+def manifest_hash(manifest: Mapping[str, Any]) -> str:
+    """SHA-256 (hex) of ``manifest`` as canonical JSON (sorted keys, no whitespace)."""
+    return json_sha256(manifest)
+
+
+def data_hash(manifest: Mapping[str, Any]) -> str:
+    """Hash of what the data *is*: the environment and the split files' sha256 when the
+    manifest lists them (so a byte-identical rebuild keeps its hash), else the manifest."""
+    if isinstance(manifest.get("files"), Mapping):
+        return manifest_hash({"env": manifest.get("env"), "files": manifest["files"]})
+    return manifest_hash(manifest)
 
 
 def _write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
@@ -278,7 +283,7 @@ def build_dataset(env: str, out: str | Path, *, seed: int = 0, counts: dict[str,
         part = [inst for inst in instances if inst.tags["split"] == split]
         path = folder / f"{split}.npz"
         _write_npz(path, _split_arrays(env, part))
-        files[split] = {"file": path.name, "sha256": _sha256(path), "instances": len(part)}
+        files[split] = {"file": path.name, "sha256": file_sha256(path), "instances": len(part)}
     seconds = time.perf_counter() - t0
     manifest: dict[str, Any] = {
         "format": FORMAT, "format_version": FORMAT_VERSION, "env": env, "seed": int(seed),
@@ -335,7 +340,7 @@ def _checked_file(folder: Path, manifest: dict[str, Any], split: str) -> Path:
     fpath = folder / str(entry["file"])
     if not fpath.is_file():
         raise DatasetError(f"{folder}: file {entry['file']} of split {split!r} is missing")
-    digest = _sha256(fpath)
+    digest = file_sha256(fpath)
     if digest != entry["sha256"]:
         raise DatasetError(f"{fpath}: sha256 {digest[:12]}... does not match the manifest's "
                            f"{str(entry['sha256'])[:12]}...: the file was modified or corrupted")

@@ -85,7 +85,8 @@ def run_ablation(out: str | Path, *, data: str | Path | None = None, corpus: str
     """
     from igprm.dataset import load_dataset
     from igprm.experiments.evaluate import evaluate
-    from igprm.experiments.inputs import data_hash, default_dataset
+    from igprm.dataset import data_hash
+    from igprm.experiments.inputs import default_dataset
     from igprm.model.backbones import DEFAULT_BACKBONE
     from igprm.model.costmodel import CostModel
     from igprm.model.train import train

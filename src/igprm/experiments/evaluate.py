@@ -28,14 +28,14 @@ from typing import Any, Iterator, Mapping, Sequence
 
 import numpy as np
 
-from igprm.dataset import DatasetSplit, load_dataset
+from igprm.dataset import DatasetSplit, data_hash, load_dataset
 from igprm.envs import INTENTS, check_env
 from igprm.envs.base import child_seed
 from igprm.errors import DatasetError, ParameterError
 from igprm.experiments import rows as rowio
 from igprm.experiments import summary as summ
 from igprm.experiments.ci import CI_METHODS
-from igprm.experiments.inputs import custom_instructions, data_hash, instance_grid, load_model
+from igprm.experiments.inputs import custom_instructions, instance_grid, load_model
 from igprm.experiments.methods import USES_MODEL, Problem, Task, check_methods, planner_settings, run_problem, sweep_keys
 
 logger = logging.getLogger(__name__)

@@ -4,7 +4,6 @@ identity (hashes), the cost model from a name or path, and ``--instructions`` se
 from __future__ import annotations
 
 import hashlib
-import json
 import logging
 import os
 import shutil
@@ -17,6 +16,7 @@ from igprm.dataset import DatasetSplit
 from igprm.envs import check_env
 from igprm.errors import DatasetError, ModelError
 from igprm.grid import Grid
+from igprm.hashing import file_sha256
 
 logger = logging.getLogger(__name__)
 
@@ -54,23 +54,6 @@ def default_dataset(env: str, *, corpus: str = "extended", seed: int = 0, jobs: 
         if not (folder / MANIFEST).is_file():
             raise
     return folder
-
-
-def data_hash(manifest: Mapping[str, Any]) -> str:
-    """Identity of a dataset: SHA-256 of its env and split-file hashes (the same rule as
-    ``igprm.model.train.data_hash``, repeated here so that evaluation needs no torch)."""
-    doc = {"env": manifest.get("env"), "files": manifest.get("files")} if isinstance(
-        manifest.get("files"), Mapping) else dict(manifest)
-    text = json.dumps(doc, sort_keys=True, separators=(",", ":"), ensure_ascii=True, default=str)
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()
-
-
-def _sha256_file(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
 
 
 def model_fingerprint(model: Any) -> str:
@@ -114,7 +97,7 @@ def load_model(model: Any, env: str) -> tuple[Any, dict[str, Any]]:
         raise ModelError(f"the model was trained on {obj.env!r} data; this evaluation is on {env!r}")
     info: dict[str, Any] = {
         "name": name, "path": None if path is None else str(path.resolve()),
-        "sha256": None if path is None else _sha256_file(path), "fingerprint": model_fingerprint(obj),
+        "sha256": None if path is None else file_sha256(path), "fingerprint": model_fingerprint(obj),
         "backbone": obj.config.get("backbone"), "backbone_kwargs": obj.config.get("backbone_kwargs"),
         "embed_dim": obj.embed_dim, "embedder": obj.embedder_name, "env": obj.env,
         "train_data_hash": obj.data.get("data_hash"), "corpus": obj.data.get("corpus"),
@@ -126,7 +109,7 @@ def load_model(model: Any, env: str) -> tuple[Any, dict[str, Any]]:
         from igprm.model.costmodel import PRETRAINED_DIR
 
         with resources.as_file(resources.files("igprm").joinpath(PRETRAINED_DIR, f"{name}.pt")) as p:
-            info["sha256"] = _sha256_file(Path(p))
+            info["sha256"] = file_sha256(Path(p))
     return obj, info
 
 

@@ -192,12 +192,6 @@ def network_fingerprint(config: Mapping[str, Any], state_dict: Mapping[str, Any]
     return h.hexdigest()
 
 
-def file_sha256(path: str | Path) -> str:
-    """SHA-256 hex of a file's bytes."""
-    with open(path, "rb") as fh:
-        return hashlib.file_digest(fh, "sha256").hexdigest()
-
-
 def build_network(payload: Mapping[str, Any]) -> CostNet:
     """Rebuild the network stored in ``payload`` and load its weights (eval mode, CPU)."""
     from igprm.model.network import CostNet

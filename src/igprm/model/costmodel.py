@@ -187,7 +187,7 @@ class CostModel:
                       expect: Mapping[str, Any] | None) -> "CostModel | None":
         """The model from the export beside ``checkpoint`` when it is fresh and onnxruntime
         is installed; None otherwise (a stale or unreadable export is warned about)."""
-        from igprm.model.checkpoint import file_sha256
+        from igprm.hashing import file_sha256
         from igprm.model.export import exported_path, read_exported
         from igprm.model.onnxrt import onnxruntime_available
 

@@ -41,7 +41,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from igprm.errors import ModelError, ParameterError
-from igprm.model.checkpoint import file_sha256
+from igprm.hashing import file_sha256
 
 logger = logging.getLogger(__name__)
 

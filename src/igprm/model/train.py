@@ -20,7 +20,6 @@ shuffling by a seeded ``torch.Generator`` whose state is saved with every epoch,
 
 from __future__ import annotations
 
-import hashlib
 import json
 import logging
 import math
@@ -35,6 +34,7 @@ import torch
 from torch.nn import functional as F
 from tqdm.auto import tqdm
 
+from igprm.dataset import data_hash, manifest_hash
 from igprm.errors import DatasetError, ModelError, ParameterError
 from igprm.model.backbones import DEFAULT_BACKBONE
 from igprm.model.checkpoint import make_checkpoint, read_checkpoint, save_checkpoint
@@ -83,20 +83,6 @@ class TrainResult:
     @property
     def history_path(self) -> Path:
         return self.out_dir / HISTORY
-
-
-def manifest_hash(manifest: Mapping[str, Any]) -> str:
-    """SHA-256 (hex) of ``manifest`` as canonical JSON (sorted keys, no whitespace)."""
-    text = json.dumps(manifest, sort_keys=True, separators=(",", ":"), ensure_ascii=True, default=str)
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()
-
-
-def data_hash(manifest: Mapping[str, Any]) -> str:
-    """Hash of what the data *is*: the environment and the split files' sha256 when the
-    manifest lists them (so a byte-identical rebuild keeps its hash), else the manifest."""
-    if isinstance(manifest.get("files"), Mapping):
-        return manifest_hash({"env": manifest.get("env"), "files": manifest["files"]})
-    return manifest_hash(manifest)
 
 
 def pixel_scale(manifest: Mapping[str, Any]) -> tuple[float, str]:

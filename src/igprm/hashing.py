@@ -1,0 +1,21 @@
+"""SHA-256 identities of files and of JSON-shaped data (hex digests)."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+from typing import Any
+
+
+def file_sha256(path: str | Path) -> str:
+    """SHA-256 hex of a file's bytes (read in blocks)."""
+    with open(path, "rb") as fh:
+        return hashlib.file_digest(fh, "sha256").hexdigest()
+
+
+def json_sha256(doc: Any) -> str:
+    """SHA-256 hex of ``doc`` as canonical JSON (sorted keys, no whitespace, ASCII;
+    non-JSON values by ``str``)."""
+    text = json.dumps(doc, sort_keys=True, separators=(",", ":"), ensure_ascii=True, default=str)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
