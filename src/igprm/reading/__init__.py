@@ -1,0 +1,1 @@
+"""Structured reading of an instruction: passage, pace, robot and named places."""
