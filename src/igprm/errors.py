@@ -40,6 +40,11 @@ class DatasetError(IgprmError):
     """An environment, corpus or dataset is unknown or malformed."""
 
 
+class RegionError(IgprmError):
+    """A regions file (named places) is malformed, a region is degenerate or off the map,
+    names clash, or a place name is unknown."""
+
+
 class IrrelevantInstructionError(InstructionError):
     """An instruction does not look like anything the model was trained on (its relevance
     score is below the calibrated threshold; see :mod:`igprm.understanding.relevance`).
