@@ -17,6 +17,7 @@ from igprm.errors import (
     ModelError,
     ParameterError,
     PointError,
+    RegionError,
 )
 from igprm.grid import Grid
 from igprm.lazy import lazy_getattr
@@ -40,21 +41,24 @@ _LAZY = {
     "load_dataset": "igprm.dataset",
     "build_dataset": "igprm.dataset",
     "Instance": "igprm.envs.base",
-    "plan_on_map": "igprm.pipeline",
-    "build_map_roadmap": "igprm.pipeline",
-    "MapRoadmap": "igprm.pipeline",
-    "MapPlanResult": "igprm.pipeline",
-    "save_map_roadmap": "igprm.planning.roadmap_io",
-    "load_map_roadmap": "igprm.planning.roadmap_io",
+    "plan_on_map": "igprm.dropin",
+    "build_map_roadmap": "igprm.dropin",
+    "MapRoadmap": "igprm.dropin",
+    "MapPlanResult": "igprm.dropin",
+    "save_map_roadmap": "igprm.dropin",
+    "load_map_roadmap": "igprm.dropin",
     "write_path": "igprm.exports",
     "write_nav2_mask": "igprm.exports",
     "Scene": "igprm.envs.base",
+    "load_regions": "igprm.regions",
+    "Regions": "igprm.regions",
+    "Region": "igprm.regions",
 }
 
 __all__ = [
     "AmbiguousInstructionError", "CostMapError", "DatasetError", "Grid", "IgprmError",
     "InstructionError", "IrrelevantInstructionError", "MapError", "ModelError", "ParameterError",
-    "PointError", "__version__", *_LAZY,
+    "PointError", "RegionError", "__version__", *_LAZY,
 ]
 
 
