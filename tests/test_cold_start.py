@@ -12,7 +12,7 @@ import pytest
 
 #: Modules a parser build or ``import igprm`` must not pull in.
 HEAVY = ("torch", "matplotlib", "sentence_transformers", "transformers", "sklearn", "onnxruntime",
-         "igprm.pipeline", "igprm.model.network")
+         "igprm.dropin", "igprm.model.network")
 #: Modules planning with a bundled model (fresh ONNX export, cached embedder export) must not import.
 NOT_FOR_PLANNING = ("torch", "sentence_transformers", "transformers", "peft", "matplotlib")
 
@@ -49,7 +49,7 @@ def test_igprm_model_train_stays_the_function_after_the_submodule_is_imported():
 
 def test_plan_defaults_repeated_for_a_light_parser_match_the_pipeline():
     from igprm.commands.plan import DEFAULT_MAP_K
-    from igprm.pipeline import DEFAULT_MAP_K as PIPELINE_K
+    from igprm.dropin import DEFAULT_MAP_K as PIPELINE_K
 
     assert DEFAULT_MAP_K == PIPELINE_K
 
@@ -58,7 +58,8 @@ _PLAN = """
 import json, sys
 import numpy as np
 from igprm import Grid
-from igprm.pipeline import plan_on_map, resolve_model
+from igprm.dropin import plan_on_map
+from igprm.model.resolve import resolve_model
 
 occ = np.zeros((60, 80), dtype=bool)
 occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True

@@ -26,7 +26,7 @@ from igprm.model.export import (
     read_exported,
 )
 from igprm.model.onnxrt import OnnxCostNet, onnxruntime_available
-from igprm.pipeline import model_fingerprint
+from igprm.model.resolve import model_identity as model_fingerprint
 from igprm.resample import predict_cost
 
 pytestmark = pytest.mark.skipif(not onnxruntime_available(), reason="onnxruntime is not installed")

@@ -27,7 +27,7 @@ from igprm.exports import load_nav2_mask
 from igprm.mapio import bundled_map_path, save_map
 from igprm.model import CostModel, CostNet
 from igprm.model.checkpoint import build_network, make_checkpoint, save_checkpoint
-from igprm.pipeline import MAX_MAP_PIXELS_ENV, build_map_roadmap, max_map_pixels, plan_on_map
+from igprm.dropin import MAX_MAP_PIXELS_ENV, build_map_roadmap, max_map_pixels, plan_on_map
 from igprm.planning.collision import path_free, segments_free
 from igprm.resample import (
     FALLBACK_SCALE_M,
@@ -507,7 +507,7 @@ def test_roadmap_that_misses_a_connection_falls_back_to_grid_astar():
 @settings(max_examples=30, deadline=None)
 @given(seed=st.integers(0, 10_000))
 def test_exact_maps_check_segments_like_the_planner(seed):
-    from igprm.pipeline import exact_maps
+    from igprm.planning.gridgraph import exact_maps
     from igprm.planning.collision import segments_free_fast
 
     rng = np.random.default_rng(seed)

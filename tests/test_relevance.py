@@ -31,7 +31,7 @@ from igprm.errors import (
 from igprm.instructions import CORPORA, load_corpus, load_unrelated, normalise
 from igprm.model import CostModel, CostNet
 from igprm.model.checkpoint import build_network, make_checkpoint, save_checkpoint
-from igprm.pipeline import build_map_roadmap, plan_on_map
+from igprm.dropin import build_map_roadmap, plan_on_map
 from igprm.understanding import bundled_reader
 from igprm.understanding import relevance as rel
 from igprm.understanding.reader import Reader

@@ -15,9 +15,10 @@ from igprm.embed import Projection
 from igprm.mapio import save_map
 from igprm.model import CostNet
 from igprm.model.checkpoint import make_checkpoint, save_checkpoint
-from igprm.pipeline import build_map_roadmap, model_fingerprint, resolve_model
+from igprm.dropin import build_map_roadmap
+from igprm.model.resolve import model_identity as model_fingerprint, resolve_model
 from igprm.planning.collision import path_free
-from igprm.planning.roadmap_io import load_map_roadmap, save_map_roadmap
+from igprm.dropin.storage import load_map_roadmap, save_map_roadmap
 
 from fakes import seeded_embedder
 

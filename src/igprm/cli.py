@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import logging
+import re
 import sys
 from typing import Sequence
 
@@ -33,19 +34,36 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for name in COMMANDS:
-        try:
-            module = importlib.import_module(f"igprm.commands.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name == f"igprm.commands.{name}":
-                continue  # not built yet
-            raise
-        module.add_parser(sub)
+        importlib.import_module(f"igprm.commands.{name}").add_parser(sub)
     return parser
+
+
+def join_negative_values(argv: Sequence[str]) -> list[str]:
+    """``--start -1.2,-0.4`` -> ``--start=-1.2,-0.4``: argparse reads a value starting with
+    "-" that is not a plain number as an option, yet map_server origins make negative world
+    coordinates common. A long option followed by a coordinate pair (or a negative number)
+    is joined to it; everything else is left as typed."""
+    from igprm.support import POINT_PATTERN
+
+    value = re.compile(rf"{POINT_PATTERN}|^-(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
+    out: list[str] = []
+    items = list(argv)
+    i = 0
+    while i < len(items):
+        token = items[i]
+        if (token.startswith("--") and "=" not in token and i + 1 < len(items)
+                and items[i + 1].startswith("-") and value.match(items[i + 1])):
+            out.append(f"{token}={items[i + 1]}")
+            i += 2
+            continue
+        out.append(token)
+        i += 1
+    return out
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(join_negative_values(sys.argv[1:] if argv is None else argv))
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
                         format="%(levelname)s %(name)s: %(message)s")
     try:

@@ -11,7 +11,7 @@ torch's allocations) and its cold start are its own:
   (cold), resampling, prediction, roadmap build, query, collision check on the original
   map, writing. ``import_s`` is its share before the call (numpy, scipy, igprm) and
   ``cold_call_s`` the rest.
-* ``warm_s``: the same :func:`igprm.pipeline.plan_on_map` call plus writing, repeated in
+* ``warm_s``: the same :func:`igprm.dropin.plan_on_map` call plus writing, repeated in
   that process (model and embedder loaded).
 * ``peak_mb``: max RSS of the process.
 * ``fresh_command_s`` (scale 1 only): wall time of a whole fresh ``igprm plan --map ...
@@ -66,8 +66,8 @@ def child_main(t0: float, spec_json: str) -> None:
     """Run one scale in this (fresh) process and print its JSON line (see module doc)."""
     import resource
 
-    from igprm.commands.plan import write_outputs
-    from igprm.pipeline import plan_on_map
+    from igprm.dropin.outputs import write_outputs
+    from igprm.dropin import plan_on_map
 
     spec = json.loads(spec_json)
     out = Path(spec["out"])
@@ -88,7 +88,7 @@ def child_main(t0: float, spec_json: str) -> None:
     warm = once("warm")
     warm_s = time.perf_counter() - t1
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-    from igprm.pipeline import resolve_model
+    from igprm.model.resolve import resolve_model
 
     rm = warm.roadmap
     print(json.dumps({
@@ -162,7 +162,7 @@ def _free_near(path: Path, point: tuple[float, float]) -> list[float]:
     """``point`` (world m) on the map at ``path``, moved to the nearest free cell centre if needed."""
     from igprm.errors import PointError
     from igprm.mapio import load_map
-    from igprm.pipeline import map_point
+    from igprm.dropin import map_point
     from igprm.planning.collision import nearest_free_point
 
     grid = load_map(path)
@@ -296,7 +296,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from igprm.commands.common import print_json_line
+    from igprm.support import print_json_line
     from igprm.errors import ParameterError
 
     try:

@@ -26,7 +26,7 @@ from typing import Any, Callable, Sequence
 
 from tqdm import tqdm
 
-from igprm.commands.common import positive_int
+from igprm.support import positive_int
 
 logger = logging.getLogger(__name__)
 
@@ -136,7 +136,7 @@ def _run(args: argparse.Namespace) -> int:
         print(f"{name:<8} {row['one_ms']:>11.2f} {row['batch100_ms']:>9.1f} {row['cold_s']:>9.2f} "
               f"{row['process_s']:>12.2f} {row['cached_us']:>12.1f}")
     if args.json:
-        from igprm.commands.common import print_json_line
+        from igprm.support import print_json_line
 
         print_json_line(result)
     return 0

@@ -193,7 +193,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from igprm.commands.common import print_json_line
+    from igprm.support import print_json_line
 
     result: dict[str, Any] = {}
     steps = tqdm(total=7, desc="bench instructions", disable=not sys.stderr.isatty())

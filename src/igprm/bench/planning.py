@@ -431,7 +431,7 @@ def _print_scaling(rows: Sequence[dict[str, Any]]) -> None:
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register ``igprm bench planning``."""
-    from igprm.commands.common import parse_int_list
+    from igprm.support import parse_int_list
 
     p = subparsers.add_parser("planning", help="roadmap build + query speed vs PRM and OMPL on wall maps")
     p.add_argument("--maps", type=int, default=20, help="number of random wall maps (default 20)")
@@ -451,7 +451,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from igprm.commands.common import print_json_line
+    from igprm.support import print_json_line
     from igprm.errors import ParameterError
 
     if args.maps < 1 or args.repeats < 1 or args.nodes < 2 or not args.ompl_resolution > 0:

@@ -19,7 +19,7 @@ import time
 from typing import Any, Callable, Sequence
 
 import numpy as np
-from igprm.commands.common import positive_int
+from igprm.support import positive_int
 
 logger = logging.getLogger(__name__)
 
@@ -172,7 +172,7 @@ def _run(args: argparse.Namespace) -> int:
         for name, row in result["backbones"].items():
             print(f"{name:<10} " + " / ".join(f"{v:.3f}" for v in row["train_step_s"].values()))
     if args.json:
-        from igprm.commands.common import print_json_line
+        from igprm.support import print_json_line
 
         print_json_line(result)
     return 0

@@ -26,7 +26,7 @@ from typing import Any, Iterator, Sequence
 
 import numpy as np
 
-from igprm.commands.common import positive_int
+from igprm.support import positive_int
 
 #: Instructions mixed by default (synthetic model: wide, narrow, shortest and one more).
 DEFAULT_INSTRUCTIONS: tuple[str, ...] = (

@@ -8,7 +8,7 @@ import argparse
 import json
 from pathlib import Path
 
-from igprm.commands.common import to_jsonable, write_json
+from igprm.support import to_jsonable, write_json
 
 #: (env, scene seed, instructions) planned by the demo.
 DEMO_CASES: tuple[tuple[str, int, tuple[str, ...]], ...] = (

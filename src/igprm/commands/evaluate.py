@@ -15,9 +15,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-from igprm.commands.common import parse_int_list
+from igprm.support import parse_int_list
 from igprm.envs import ENVS
-from igprm.commands.common import positive_int
+from igprm.support import positive_int
 
 
 _positive = positive_int

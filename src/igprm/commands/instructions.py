@@ -27,7 +27,7 @@ import argparse
 import time
 from pathlib import Path
 
-from igprm.commands.common import print_json_line
+from igprm.support import print_json_line
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:

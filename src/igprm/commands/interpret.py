@@ -17,7 +17,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from igprm.commands.common import print_json_line
+from igprm.support import print_json_line
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:

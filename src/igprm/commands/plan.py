@@ -14,11 +14,11 @@ import json
 import time
 from typing import Any
 
-from igprm.commands.common import parse_point, to_jsonable, write_json
+from igprm.support import parse_point, to_jsonable, write_json
 
 EXIT_NO_PATH = 3
 PATH_FORMATS = ("yaml", "json", "geojson")
-#: ``--k`` default: igprm.pipeline.DEFAULT_MAP_K, repeated here so that building the parser
+#: ``--k`` default: igprm.dropin.DEFAULT_MAP_K, repeated here so that building the parser
 #: does not import the pipeline (and scipy); tests/test_cold_start.py pins the two together.
 DEFAULT_MAP_K = 20
 
@@ -29,7 +29,8 @@ def add_map_arguments(p: argparse.ArgumentParser) -> None:
 
     p.add_argument("--map", required=True, help="map file: map_server YAML, PNG/PGM image or .npy")
     p.add_argument("--instruction", help="the sentence the path should honour (cost map from --model)")
-    p.add_argument("--model", default="indoor", help="bundled model name or .pt checkpoint (default indoor)")
+    p.add_argument("--model", help="bundled model name or .pt checkpoint (default: the map model, "
+                                   "igprm.model.resolve.DEFAULT_MAP_MODEL)")
     p.add_argument("--cost", help="cost map file instead of an instruction (.npy or grey image at the "
                                   "map's resolution, values in [0, 1], 1 = avoid)")
     p.add_argument("--planner", choices=("igprm", "prm", "astar"), default="igprm",
@@ -49,9 +50,9 @@ def add_map_arguments(p: argparse.ArgumentParser) -> None:
 def add_output_arguments(p: argparse.ArgumentParser) -> None:
     """Arguments shared by ``plan`` and ``roadmap query``: points and output files."""
     p.add_argument("--start", required=True, type=parse_point,
-                   help="start X,Y (metres; pixels with --pixels); write --start=-1.5,2 when X is negative")
+                   help="start X,Y (metres; pixels with --pixels), e.g. --start -1.5,2")
     p.add_argument("--goal", required=True, type=parse_point,
-                   help="goal X,Y (metres; pixels with --pixels); write --goal=-1.5,2 when X is negative")
+                   help="goal X,Y (metres; pixels with --pixels), e.g. --goal -3,-2.5")
     p.add_argument("--pixels", action="store_true", default=None,
                    help="start and goal in pixels of the original map (default for images and .npy)")
     p.add_argument("--out", help="write the path (nav_msgs/Path YAML or JSON, or GeoJSON) to this file")
@@ -84,18 +85,26 @@ def check_output_arguments(args: argparse.Namespace) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from igprm.pipeline import plan_on_map
+    from igprm.dropin import plan_on_map
 
     check_output_arguments(args)
     result = plan_on_map(args.map, args.start, args.goal, args.instruction, model=args.model, cost=args.cost,
-                         nodes=args.nodes, seed=args.seed, pixels=args.pixels, planner=args.planner,
-                         scale=args.scale, density=args.density, k=args.k, tile=args.tile, force=args.force,
-                         progress=True)
+                         pixels=args.pixels, options=plan_options(args))
     return report(result, args)
+
+
+def plan_options(args: argparse.Namespace) -> Any:
+    """The :class:`igprm.dropin.PlanOptions` the map arguments ask for."""
+    from igprm.dropin import PlanOptions
+
+    return PlanOptions(nodes=args.nodes, seed=args.seed, planner=args.planner, scale=args.scale,
+                       density=args.density, k=args.k, tile=args.tile, force=args.force, progress=True)
 
 
 def report(result: Any, args: argparse.Namespace) -> int:
     """Write the requested files, print the JSON summary; 0 with a path, 3 without."""
+    from igprm.dropin.outputs import write_outputs
+
     t0 = time.perf_counter()
     written = write_outputs(result, out=args.out, format=args.format, nav2_mask=args.nav2_mask, plot=args.plot)
     if written:
@@ -106,43 +115,3 @@ def report(result: Any, args: argparse.Namespace) -> int:
         summary["files"]["summary"] = str(write_json(args.summary, summary))
     print(json.dumps(to_jsonable(summary)))
     return 0 if result.success else EXIT_NO_PATH
-
-
-def write_outputs(result: Any, *, out: str | None = None, format: str | None = None,
-                  nav2_mask: str | None = None, plot: str | None = None) -> dict[str, str]:
-    """Write the path, the Nav2 mask and the figure that were asked for; returns
-    {"path"|"nav2_mask"|"plot": file}. The path file is skipped when there is no path."""
-    from igprm.errors import ParameterError
-    from igprm.exports import path_format, write_nav2_mask, write_path
-
-    written: dict[str, str] = {}
-    if out:
-        fmt = path_format(out, format)
-        if result.success:
-            written["path"] = str(write_path(result.path_world, out, format=fmt))
-    if nav2_mask:
-        cost = result.cost_map
-        if cost is None:
-            raise ParameterError("--nav2-mask needs a cost map: give --instruction or --cost")
-        written["nav2_mask"] = str(write_nav2_mask(cost, result.grid, nav2_mask))
-    if plot:
-        written["plot"] = str(plot_result(result, plot))
-    return written
-
-
-def plot_result(result: Any, out: str) -> str:
-    """Figure of the working map, its cost, the roadmap and the path (working pixels)."""
-    from igprm.viz import figure_plans
-
-    rm = result.roadmap
-    rs = rm.resampling
-    path = rs.to_working(result.path_pixels) if result.success else None
-    title = f"{rm.planner}: " + (f"{result.length_m:.1f} m" if result.success else "no path")
-    if rm.instruction:
-        title += f"\n{rm.instruction}"
-    panel: dict[str, Any] = dict(occupancy=rm.working.occupancy, cost=rm.cost, path=path,
-                                 start=rs.to_working(result.start), goal=rs.to_working(result.goal), title=title)
-    if rm.roadmap is not None:
-        panel.update(roadmap_points=rm.roadmap.points, roadmap_edges=rm.roadmap.edges)
-    figure_plans([panel], out=out, dpi=int(min(400, max(120, rm.working.width / 2.5))))
-    return out

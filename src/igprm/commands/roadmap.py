@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from igprm.commands.common import to_jsonable
+from igprm.support import to_jsonable
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -35,16 +35,17 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def run_build(args: argparse.Namespace) -> int:
     from igprm.errors import ParameterError
-    from igprm.pipeline import build_map_roadmap
-    from igprm.planning.roadmap_io import save_map_roadmap
+    from igprm.dropin import build_map_roadmap
+    from igprm.dropin.storage import save_map_roadmap
 
     if args.planner == "astar":
         raise ParameterError("planner 'astar' builds no roadmap; use 'igprm' or 'prm'")
     if not str(args.out).lower().endswith(".npz"):
         raise ParameterError(f"--out must name a .npz file, got {args.out!r}")
-    prepared = build_map_roadmap(args.map, args.instruction, model=args.model, cost=args.cost, nodes=args.nodes,
-                                 seed=args.seed, planner=args.planner, scale=args.scale, density=args.density,
-                                 k=args.k, tile=args.tile, force=args.force, progress=True)
+    from igprm.commands.plan import plan_options
+
+    prepared = build_map_roadmap(args.map, args.instruction, model=args.model, cost=args.cost,
+                                 options=plan_options(args))
     out = save_map_roadmap(prepared, args.out)
     rm = prepared.roadmap
     print(json.dumps(to_jsonable({
@@ -61,7 +62,7 @@ def run_build(args: argparse.Namespace) -> int:
 
 def run_query(args: argparse.Namespace) -> int:
     from igprm.commands.plan import check_output_arguments, report
-    from igprm.planning.roadmap_io import load_map_roadmap
+    from igprm.dropin.storage import load_map_roadmap
 
     check_output_arguments(args)
     prepared = load_map_roadmap(args.roadmap, map=args.map)

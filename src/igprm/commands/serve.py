@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import argparse
 
-from igprm.commands.common import positive_int
+from igprm.support import positive_int
 from igprm.errors import ParameterError
 from igprm.serve.settings import MIB, Settings
 

@@ -6,7 +6,7 @@ import argparse
 import json
 
 from igprm.envs import ENVS
-from igprm.commands.common import positive_int
+from igprm.support import positive_int
 
 
 _positive_int = positive_int

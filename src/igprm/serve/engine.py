@@ -36,7 +36,7 @@ VERDICT_CACHE = 1024
 
 @dataclass(frozen=True)
 class Prepared:
-    """A cached roadmap (:class:`~igprm.pipeline.MapRoadmap`), its drawing JSON, and the
+    """A cached roadmap (:class:`~igprm.dropin.MapRoadmap`), its drawing JSON, and the
     lock its queries take (they fill the roadmap's lazy lookup tables)."""
 
     roadmap: Any
@@ -124,7 +124,7 @@ class PlanEngine:
 
     def model(self, name: str) -> Any:
         """The bundled cost model ``name``, loaded once (its embedder too)."""
-        from igprm.pipeline import resolve_model
+        from igprm.model.resolve import resolve_model
 
         with self._model_lock:
             model, _ = resolve_model(self.check_model(name))
@@ -167,7 +167,7 @@ class PlanEngine:
     def prepare(self, entry: MapEntry, text: str, model_name: str, nodes: int | None, seed: int,
                 force: bool) -> tuple[Prepared, bool, float]:
         """(prepared roadmap, cache hit, ms) for the map and instruction (built once per key)."""
-        from igprm.pipeline import build_map_roadmap
+        from igprm.dropin import build_map_roadmap
 
         t = time.perf_counter()
         key = (entry.id, text, model_name, nodes, seed)
@@ -199,7 +199,7 @@ class PlanEngine:
             raise ApiError(422, "invalid_parameter", f"nodes must lie in 2..{s.max_nodes}, got {query.nodes}")
         try:
             from igprm.embed import check_instruction
-            from igprm.pipeline import map_point
+            from igprm.dropin import map_point
 
             grid = entry.grid()
             start = map_point(grid, query.start, "start", pixels=query.pixels)
@@ -271,7 +271,7 @@ def result_json(stored: StoredResult, relevance: Any, drawing: dict[str, Any], *
                 prepare_ms: float) -> dict[str, Any]:
     """The JSON of one planned instruction (see docs/web.md); ``drawing`` is the
     :func:`roadmap_json` of its roadmap (plain lists, added as they are)."""
-    from igprm.commands.common import to_jsonable
+    from igprm.support import to_jsonable
 
     result = stored.result
     summary = result.summary()

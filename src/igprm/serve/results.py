@@ -43,7 +43,7 @@ def cost_overlay_png(cost: np.ndarray, occupancy: np.ndarray) -> bytes:
 
 @dataclass(eq=False)
 class StoredResult:
-    """One planned instruction: the :class:`~igprm.pipeline.MapPlanResult` and where it came from."""
+    """One planned instruction: the :class:`~igprm.dropin.MapPlanResult` and where it came from."""
 
     id: str
     map_id: str

@@ -1,4 +1,4 @@
-"""Roadmap files: a prepared map (:class:`igprm.pipeline.MapRoadmap`) saved as one ``.npz``
+"""Roadmap files: a prepared map (:class:`igprm.dropin.MapRoadmap`) saved as one ``.npz``
 so that later queries reuse its cost map and roadmap without the model.
 
 Contents (format ``igprm.roadmap``, version 1, written with ``np.savez_compressed``):
@@ -28,8 +28,12 @@ from typing import Any
 
 import numpy as np
 
+from igprm.dropin.inputs import load_planning_map
+from igprm.dropin.prepared import MapRoadmap
 from igprm.errors import MapError, ParameterError
 from igprm.grid import Grid
+from igprm.planning.roadmap import Roadmap
+from igprm.resample import Resampling, resample_grid
 
 logger = logging.getLogger(__name__)
 
@@ -39,7 +43,7 @@ PathLike = str | os.PathLike[str]
 
 
 def save_map_roadmap(prepared: Any, path: PathLike) -> Path:
-    """Write a :class:`~igprm.pipeline.MapRoadmap` to ``path`` (``.npz``; folders created).
+    """Write a :class:`~igprm.dropin.MapRoadmap` to ``path`` (``.npz``; folders created).
 
     Raises:
         ParameterError: a prepared map without a roadmap (planner "astar"), or a path that
@@ -110,7 +114,7 @@ def _describe(grid: Grid, digest: str) -> str:
 
 def load_map_roadmap(path: PathLike, *, map: Any = None) -> Any:
     """Read a roadmap file written by :func:`save_map_roadmap` as a
-    :class:`~igprm.pipeline.MapRoadmap` ready for ``query``.
+    :class:`~igprm.dropin.MapRoadmap` ready for ``query``.
 
     Args:
         path: the ``.npz`` file.
@@ -122,9 +126,6 @@ def load_map_roadmap(path: PathLike, *, map: Any = None) -> Any:
         MapError: ``map`` is not the map the roadmap was built on.
     """
     from igprm.mapio import map_hash
-    from igprm.pipeline import MapRoadmap, load_planning_map
-    from igprm.planning.roadmap import Roadmap
-    from igprm.resample import Resampling, resample_grid
 
     t0 = time.perf_counter()
     src = Path(path)
@@ -147,10 +148,12 @@ def load_map_roadmap(path: PathLike, *, map: Any = None) -> Any:
                           float(meta["floor"]), float(meta["step"]), float(meta.get("build_ms", 0.0)))
         if roadmap.occupancy.shape != working_shape:
             raise ValueError("working map shape mismatch")
-        prepared = MapRoadmap(grid, rs, cost, roadmap, meta["planner"], digest, meta.get("instruction"),
-                              meta.get("model"), meta.get("model_hash"), meta.get("cost_source"),
-                              bool(meta.get("default_pixels", False)), int(meta.get("seed", 0)),
-                              int(meta.get("nodes", roadmap.n_nodes)), {}, working)
+        prepared = MapRoadmap(grid=grid, resampling=rs, cost=cost, roadmap=roadmap, planner=meta["planner"],
+                              map_hash=digest, instruction=meta.get("instruction"), model_name=meta.get("model"),
+                              model_hash=meta.get("model_hash"), cost_source=meta.get("cost_source"),
+                              default_pixels=bool(meta.get("default_pixels", False)),
+                              seed=int(meta.get("seed", 0)), nodes=int(meta.get("nodes", roadmap.n_nodes)),
+                              timings={}, working=working)
     except MapError:
         raise
     except (KeyError, TypeError, ValueError) as exc:

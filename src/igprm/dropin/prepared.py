@@ -1,0 +1,236 @@
+"""A map prepared for many queries (:class:`MapRoadmap`): original map, working map, cost
+map and roadmap, answering start/goal queries in world metres or original pixels.
+
+Per query: check start and goal on the original map (errors name the nearest free point in
+the caller's coordinates); join each to the working map (the point itself when its working
+cell is free, else the shortest 8-connected grid path on the original map to the nearest
+original cell whose working cell is free, searched in a growing window); plan on the
+working map (when the roadmap leaves two points of one free region unconnected, grid A* on
+the working map answers instead); scale the path back; check every segment exactly on the
+original occupancy and re-plan any colliding piece with grid A* on the original map.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy import ndimage
+
+from igprm.costmap import check_cost_map
+from igprm.dropin.inputs import map_point
+from igprm.dropin.result import MapPlanResult
+from igprm.errors import ParameterError, PointError
+from igprm.grid import Grid
+from igprm.planning.api import PLANNERS
+from igprm.planning.astar import astar
+from igprm.planning.collision import CollisionMaps, check_point, segments_free_fast
+from igprm.planning.edgecost import DEFAULT_FLOOR, edge_weights
+from igprm.planning.gridgraph import dedupe_path, exact_maps, grid_join, repair_segment
+from igprm.planning.result import PlanResult
+from igprm.planning.roadmap import Roadmap
+from igprm.resample import Resampling, cost_to_original, resample_grid
+
+logger = logging.getLogger(__name__)
+
+#: Largest half-width (in working pixels) of the window searched to join an end point.
+MAX_JOIN_RADIUS = 64
+
+
+@dataclass(eq=False, kw_only=True)
+class MapRoadmap:
+    """A map prepared for many queries: original map, working map, cost map, roadmap.
+
+    Attributes:
+        grid: the original map.
+        resampling: original <-> working pixel factor.
+        cost: float32 working cost map, or None (planner "prm" without a cost source).
+        roadmap: the working-map :class:`~igprm.planning.roadmap.Roadmap` (None for "astar").
+        planner: "igprm", "prm" or "astar".
+        map_hash: :func:`igprm.mapio.map_hash` of ``grid``.
+        instruction, model_name, model_hash: where the cost map came from (None when a
+            cost map was given).
+        cost_source: "model", "cost map" or None.
+        default_pixels: whether queries take pixel points when ``pixels`` is None.
+        seed, nodes: the roadmap's seed and node count.
+        timings: milliseconds per preparation stage.
+        working: the working map (computed from ``grid`` when None).
+        interpretation: what the model understood the instruction as
+            (``CostModel.interpret(text).to_dict()``), or None without a model.
+    """
+
+    grid: Grid
+    resampling: Resampling
+    cost: np.ndarray | None
+    roadmap: Roadmap | None
+    planner: str
+    map_hash: str
+    instruction: str | None = None
+    model_name: str | None = None
+    model_hash: str | None = None
+    cost_source: str | None = None
+    default_pixels: bool = False
+    seed: int = 0
+    nodes: int = 0
+    timings: dict[str, float] = field(default_factory=dict)
+    working: Grid | None = None
+    interpretation: dict[str, Any] | None = None
+    _orig_maps: CollisionMaps | None = field(default=None, init=False, repr=False)
+    _labels: np.ndarray | None = field(default=None, init=False, repr=False)
+    _orig_cost: np.ndarray | None = field(default=None, init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if self.planner not in PLANNERS:
+            raise ParameterError(f"unknown planner {self.planner!r}; expected one of {', '.join(PLANNERS)}")
+        if self.working is None:
+            self.working = resample_grid(self.grid, self.resampling)
+        elif self.working.shape != self.resampling.working_shape(self.grid.shape):
+            raise ParameterError(f"working map {self.working.shape} does not match the resampling of the "
+                                 f"{self.grid.shape} map")
+        if self.cost is not None:
+            self.cost = check_cost_map(self.cost, self.working.shape)
+        if self.roadmap is not None and self.roadmap.occupancy.shape != self.working.shape:
+            raise ParameterError(f"roadmap occupancy {self.roadmap.occupancy.shape} does not match the "
+                                 f"working map {self.working.shape}")
+
+    # ----------------------------------------------------------------- caches
+    def cost_map(self) -> np.ndarray | None:
+        """float32 (H, W) cost map at the original resolution (None without one)."""
+        if self.cost is None:
+            return None
+        if self._orig_cost is None:
+            self._orig_cost = cost_to_original(self.cost, self.resampling, self.grid.shape)
+        return self._orig_cost
+
+    def _maps(self) -> CollisionMaps:
+        if self._orig_maps is None:
+            self._orig_maps = exact_maps(self.grid.occupancy)
+        return self._orig_maps
+
+    # ----------------------------------------------------------------- query
+    def query(self, start: Any, goal: Any, *, pixels: bool | None = None) -> MapPlanResult:
+        """The path from ``start`` to ``goal``, points (x, y) in world metres (or pixels of
+        the original map with ``pixels=True``; None: :attr:`default_pixels`).
+
+        Raises:
+            PointError: a point that is not two finite numbers, off the map or touching an
+                obstacle; the message names the nearest free point in the same coordinates.
+        """
+        t0 = time.perf_counter()
+        use_pixels = self.default_pixels if pixels is None else bool(pixels)
+        coords = "pixels" if use_pixels else "world"
+        s = map_point(self.grid, start, "start", pixels=use_pixels)
+        g = map_point(self.grid, goal, "goal", pixels=use_pixels)
+        timings = dict(self.timings)
+
+        def failure(message: str, plan: PlanResult | None = None) -> MapPlanResult:
+            timings["query_ms"] = (time.perf_counter() - t0) * 1e3
+            plan = plan or PlanResult.failure(self.planner, message)
+            logger.info("no path: %s", message)
+            return MapPlanResult(False, message, np.zeros((0, 2)), np.zeros((0, 2)), math.inf, math.inf,
+                                 s, g, coords, plan, self, 0, timings, self.interpretation)
+
+        join_s = self._join(s)
+        join_g = self._join(g)
+        for name, join in (("start", join_s), ("goal", join_g)):
+            if join is None:
+                return failure(f"no path: the {name} lies in free space that the working map "
+                               f"({self.working.resolution:g} m/px) closes off within "
+                               f"{MAX_JOIN_RADIUS} working px")
+        (a_s, pre), (a_g, post) = join_s, join_g  # type: ignore[misc]
+        plan = self._plan_working(a_s, a_g)
+        if not plan.success:
+            return failure(plan.message, plan)
+        middle = self.resampling.to_original(plan.path)
+        path = dedupe_path(np.concatenate([pre[:-1], middle, post[::-1][1:]]))
+        path[0], path[-1] = s, g
+        path, repaired = self._verify(path)
+        if path is None:
+            return failure(f"no path: a segment collides with the original map after "
+                           f"resampling and grid A* could not repair it ({repaired} repaired)", plan)
+        world = self.grid.pixel_to_world(path)
+        seg = np.diff(world, axis=0)
+        length = float(np.hypot(seg[:, 0], seg[:, 1]).sum())
+        cost_orig = self.cost_map() if self.planner != "prm" else None
+        if cost_orig is None:
+            cost = length
+        else:
+            cost = float(edge_weights(path[:-1], path[1:], cost_orig, floor=DEFAULT_FLOOR).sum()) * self.grid.resolution
+        timings["query_ms"] = (time.perf_counter() - t0) * 1e3
+        msg = f"path found: {len(path)} points, {length:.2f} m"
+        if self.roadmap is not None and plan.planner == "astar":
+            msg += f", by grid A* on the working map (the {self.roadmap.n_nodes}-node roadmap did not join them)"
+        if repaired:
+            msg += f", {repaired} segment(s) re-planned on the original map"
+        return MapPlanResult(True, msg, world, path, length, cost, s, g, coords, plan, self, repaired, timings,
+                             self.interpretation)
+
+    def _join(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """(anchor working point, original-pixel polyline from ``p`` to the anchor), or None."""
+        w = self.resampling.to_working(p)
+        try:
+            check_point(self.working.occupancy, w, "point")
+            return w, p[None].copy()
+        except PointError:
+            pass
+        down = self.resampling.down
+        radius = 4 * down + 2
+        while True:
+            found = grid_join(self.grid.occupancy, self.working.occupancy, self.resampling.down,
+                              self.resampling.up, p, radius)
+            if found is not None:
+                cells, anchor_cell = found
+                anchor = np.array([anchor_cell[1] + 0.5, anchor_cell[0] + 0.5])
+                line = np.concatenate([p[None], cells[:, ::-1] + 0.5, self.resampling.to_original(anchor)[None]])
+                return anchor, dedupe_path(line)
+            if radius >= MAX_JOIN_RADIUS * down:
+                return None
+            radius = min(2 * radius, MAX_JOIN_RADIUS * down)
+
+    def _plan_working(self, a: np.ndarray, b: np.ndarray) -> PlanResult:
+        """Roadmap query on the working map; when the roadmap leaves two points of one free
+        region unconnected, grid A* on the working map (same cost rule) answers instead."""
+        if self.roadmap is None:
+            return astar(self.working.occupancy, self.cost, a, b)
+        plan = self.roadmap.query(a, b)
+        if plan.success:
+            return plan
+        if self._labels is None:
+            self._labels = ndimage.label(self.working.free)[0]  # 4-connected = 8 without corner cutting
+        la, lb = self._labels[int(a[1]), int(a[0])], self._labels[int(b[1]), int(b[0])]
+        if la != lb:
+            return PlanResult.failure(
+                self.planner, f"no path: start and goal are not connected on the working map "
+                              f"({self.working.resolution:g} m/px; passages narrower than a working pixel "
+                              "are closed, a smaller scale keeps more of them)", plan.nodes, plan.edges)
+        policy = "igprm" if self.planner == "igprm" else "prm"
+        logger.info("the roadmap left start and goal unconnected; grid A* on the working map")
+        return astar(self.working.occupancy, self.cost if policy == "igprm" else None, a, b, policy=policy)
+
+    def _verify(self, path: np.ndarray) -> tuple[np.ndarray | None, int]:
+        """Check each segment on the original map; re-plan colliding ones with grid A*."""
+        maps = self._maps()
+        ok = segments_free_fast(maps, path[:-1], path[1:])
+        if ok.all():
+            return path, 0
+        pieces = [path[:1]]
+        repaired = 0
+        cost = self.cost_map() if self.planner != "prm" else None
+        for i in range(len(path) - 1):
+            if ok[i]:
+                pieces.append(path[i + 1:i + 2])
+                continue
+            piece = repair_segment(self.grid.occupancy, cost, path[i], path[i + 1], 4 * self.resampling.down + 4)
+            if piece is None:
+                return None, repaired
+            repaired += 1
+            pieces.append(piece[1:])
+        fixed = np.concatenate(pieces)
+        if not segments_free_fast(maps, fixed[:-1], fixed[1:]).all():
+            return None, repaired
+        logger.info("re-planned %d segment(s) on the original map", repaired)
+        return fixed, repaired

@@ -1,0 +1,91 @@
+"""The answer of one drop-in query: :class:`MapPlanResult`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from igprm.grid import Grid
+from igprm.planning.result import PlanResult
+
+if TYPE_CHECKING:
+    from igprm.dropin.prepared import MapRoadmap
+
+
+@dataclass(eq=False)
+class MapPlanResult:
+    """One query on a real map.
+
+    Attributes:
+        success: True when a path was found and checked on the original map.
+        message: a plain sentence (why not, when no path).
+        path_world: float64 (N, 2) metres in the map frame; (0, 2) on failure.
+        path_pixels: float64 (N, 2) pixel points (x, y) of the original map.
+        length_m: path length in metres (inf on failure).
+        cost: ``sum (floor + c) ds`` along the path over the original-resolution cost
+            map, in metres (the length for planner "prm"); inf on failure.
+        start, goal: the end points as pixel points (x, y) of the original map.
+        coordinates: "world" or "pixels", the frame the caller's points were given in.
+        plan: the working-map :class:`~igprm.planning.result.PlanResult`.
+        roadmap: the :class:`MapRoadmap` (map, cost map, roadmap) that answered.
+        repaired: segments re-planned on the original map after a collision check failed.
+        timings: milliseconds per stage (load, resample, model, predict, build, query, ...).
+        interpretation: what the model read from the instruction, with its "relevance"
+            verdict (None without a model).
+    """
+
+    success: bool
+    message: str
+    path_world: np.ndarray
+    path_pixels: np.ndarray
+    length_m: float
+    cost: float
+    start: np.ndarray
+    goal: np.ndarray
+    coordinates: str
+    plan: PlanResult
+    roadmap: "MapRoadmap"
+    repaired: int = 0
+    timings: dict[str, float] = field(default_factory=dict)
+    interpretation: Any = None
+
+    @property
+    def grid(self) -> Grid:
+        """The original map."""
+        return self.roadmap.grid
+
+    @property
+    def cost_map(self) -> np.ndarray | None:
+        """float32 (H, W) cost map at the original resolution (None without one)."""
+        return self.roadmap.cost_map()
+
+    def summary(self) -> dict[str, Any]:
+        """A JSON-ready dict: success, message, path (world and pixels), lengths (``length``
+        in original-map pixels, ``length_m`` in metres), roadmap
+        size, working scale, timings."""
+        rm = self.roadmap
+        return {
+            "success": bool(self.success),
+            "message": self.message,
+            "planner": rm.planner,
+            "coordinates": self.coordinates,
+            "path": {"world": self.path_world.tolist(), "pixels": self.path_pixels.tolist()},
+            "length": self.length_m / rm.grid.resolution if self.success else None,
+            "length_m": self.length_m if self.success else None,
+            "cost": self.cost if self.success else None,
+            "repaired_segments": int(self.repaired),
+            "grid_fallback": bool(self.success and rm.roadmap is not None and self.plan.planner == "astar"),
+            "map": {"width": rm.grid.width, "height": rm.grid.height, "resolution": rm.grid.resolution,
+                    "origin": list(rm.grid.origin), "hash": rm.map_hash},
+            "working": {"width": rm.working.width, "height": rm.working.height,
+                        "resolution": rm.working.resolution, "down": rm.resampling.down,
+                        "up": rm.resampling.up},
+            "roadmap": {"nodes": rm.roadmap.n_nodes if rm.roadmap else 0,
+                        "edges": rm.roadmap.n_edges if rm.roadmap else 0},
+            "instruction": rm.instruction,
+            "model": rm.model_name,
+            "interpretation": self.interpretation,
+            "timings": {k: round(float(v), 3) for k, v in self.timings.items()},
+        }
