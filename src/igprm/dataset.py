@@ -19,6 +19,12 @@ Arrays of a split file (N instances, H x W maps, C layers, M path points in all)
 ``tags``           str (N,)                one JSON object per instance
 =================  ======================  ============================================
 
+Building (``env="building"``): the intents are the reading keys of
+:mod:`igprm.reading.fields` ("wide+careful", "none", ...), drawn weighted; sentences come
+from the structured-reading corpora when present, else the key itself; train/val mix
+procedural floor plans and crops of the seen buildings, and half the test instances come
+from the held-out building (tag ``unseen_building``); ``layer_names`` is ``step_height``.
+
 Splits: train and validation instances carry a random *seen* sentence of their intent;
 the test split is half seen-instruction and half unseen-instruction instances (tag
 ``instruction_split``). Intents are balanced (each split cycles through them, then the
@@ -47,7 +53,7 @@ import numpy as np
 
 from igprm.envs import INTENTS, check_env
 from igprm.envs.base import GT_NODES, Instance, child_seed, generate_instance
-from igprm.errors import DatasetError, ParameterError
+from igprm.errors import DatasetError, IgprmError, ParameterError
 from igprm.hashing import file_sha256, json_sha256
 
 logger = logging.getLogger(__name__)
@@ -59,6 +65,9 @@ FORMAT_VERSION = 1
 MANIFEST = "manifest.json"
 #: Share of indoor test instances drawn from the held-out building(s).
 UNSEEN_BUILDING_FRACTION = 0.25
+#: Share of building test instances drawn from the held-out building(s) (the rest are new
+#: floor plans and seen buildings).
+BUILDING_HELDOUT_FRACTION = 0.5
 #: Instances per parallel task.
 CHUNK = 16
 _ZIP_DATE = (1980, 1, 1, 0, 0, 0)
@@ -99,27 +108,80 @@ def _sentences(corpus: Any, env: str) -> dict[tuple[str, str], list[str]]:
     return out
 
 
+def reading_sentences() -> tuple[dict[tuple[str, str], list[str]], dict[str, Any]]:
+    """Sentences of the structured-reading corpora by (reading key, "seen"|"unseen"), and a
+    description of their source for the manifest.
+
+    Reads ``igprm/instructions/data/reading_seen.json`` and ``reading_unseen.json`` when
+    present: a list of (or ``{"sentences": [...]}`` holding) objects with ``text`` and the
+    fields either under ``reading`` or at the top level. A key without a sentence falls back
+    to the key itself (see :func:`plan_split`); the label, not the text, conditions training.
+    """
+    from importlib import resources
+
+    from igprm.hashing import json_sha256
+    from igprm.reading.fields import reading_key
+
+    out: dict[tuple[str, str], list[str]] = {}
+    used: dict[str, Any] = {}
+    for split in ("seen", "unseen"):
+        ref = resources.files("igprm").joinpath("instructions", "data", f"reading_{split}.json")
+        if not ref.is_file():
+            continue
+        try:
+            doc = json.loads(ref.read_text(encoding="utf-8"))
+        except (OSError, json.JSONDecodeError) as exc:
+            raise DatasetError(f"unreadable reading corpus reading_{split}.json: {exc}") from exc
+        items = doc.get("sentences", []) if isinstance(doc, dict) else doc
+        count = 0
+        for item in items if isinstance(items, list) else []:
+            if not isinstance(item, dict) or not isinstance(item.get("text"), str):
+                continue
+            fields = item.get("reading") if isinstance(item.get("reading"), dict) else item
+            try:
+                key = reading_key(fields)
+            except IgprmError:
+                continue
+            out.setdefault((key, split), []).append(item["text"])
+            count += 1
+        used[split] = {"file": f"reading_{split}.json", "sentences": count, "hash": json_sha256(doc)}
+    return out, used
+
+
 def plan_split(env: str, split: str, n: int, seed: int, sentences: dict[tuple[str, str], list[str]],
                *, unseen_buildings: bool = False) -> list[Spec]:
     """The :class:`Spec` of every instance of one split.
 
     ``sentences``: {(intent, "seen"|"unseen"): [text, ...]}. ``unseen_buildings``: mark
-    ``round(UNSEEN_BUILDING_FRACTION * n)`` test instances as drawn from held-out buildings.
+    ``round(UNSEEN_BUILDING_FRACTION * n)`` test instances as drawn from held-out buildings
+    (building: ``BUILDING_HELDOUT_FRACTION``).
+
+    Building: the reading keys are drawn by :func:`igprm.envs.building.sample_keys`
+    (weighted, every key at least once per split of >= 27), and a key without a sentence
+    of the wanted split is its own sentence ("wide+careful").
     """
     k = SPLITS.index(split)
     rng = np.random.default_rng(np.random.SeedSequence(int(seed), spawn_key=(k, 0)))
-    intents = rng.permutation(np.resize(np.array(INTENTS[env]), n)) if n else np.array([], dtype=str)
+    if env == "building":
+        from igprm.envs.building import sample_keys
+
+        intents = np.array(sample_keys(n, rng), dtype=str)
+    else:
+        intents = rng.permutation(np.resize(np.array(INTENTS[env]), n)) if n else np.array([], dtype=str)
     if split == "test":
         n_seen = (n + 1) // 2
         isplit = rng.permutation(np.array(["seen"] * n_seen + ["unseen"] * (n - n_seen)))
     else:
         isplit = np.array(["seen"] * n)
-    n_unseen_b = int(round(UNSEEN_BUILDING_FRACTION * n)) if (unseen_buildings and split == "test") else 0
+    frac = BUILDING_HELDOUT_FRACTION if env == "building" else UNSEEN_BUILDING_FRACTION
+    n_unseen_b = int(round(frac * n)) if (unseen_buildings and split == "test") else 0
     ub = rng.permutation(np.arange(n) < n_unseen_b)
     specs = []
     for i in range(n):
         intent, sp = str(intents[i]), str(isplit[i])
         pool = sentences.get((intent, sp), [])
+        if not pool and env == "building":
+            pool = [intent]
         if not pool:
             raise DatasetError(f"the corpus has no {sp} sentence for intent {intent!r} of {env!r}")
         text = pool[int(rng.integers(len(pool)))]
@@ -132,9 +194,13 @@ def _generate(env: str, specs: Sequence[Spec], seen_maps: Any, held_maps: Any) -
     for s in specs:
         maps = held_maps if s.unseen_building else seen_maps
         tags: dict[str, Any] = {"split": s.split, "index": s.index, "instruction_split": s.instruction_split}
-        if env == "indoor":
+        extra: dict[str, Any] = {}
+        if env in ("indoor", "building"):
             tags["unseen_building"] = s.unseen_building
-        out.append(generate_instance(env, s.intent, s.seed, instruction=s.instruction, maps=maps, tags=tags))
+        if env == "building":  # held-out buildings only from their maps, no floor plans
+            extra["plans"] = not s.unseen_building
+        out.append(generate_instance(env, s.intent, s.seed, instruction=s.instruction, maps=maps, tags=tags,
+                                     **extra))
     return out
 
 
@@ -164,7 +230,7 @@ def _write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
 
 
 def _split_arrays(env: str, instances: Sequence[Instance]) -> dict[str, np.ndarray]:
-    names = ("step_height",) if env == "indoor" else ()
+    names = ("step_height",) if env in ("indoor", "building") else ()
     if instances:
         h, w = instances[0].shape
     else:
@@ -197,6 +263,19 @@ def _params(env: str) -> dict[str, Any]:
         keys = ("SIZE", "WALL_THICKNESS", "MIN_WALLS", "MAX_WALLS", "NARROW_WIDTHS", "WIDE_WIDTHS",
                 "BORDER_CLEARANCE", "PARALLEL_CLEARANCE", "CROSS_CLEARANCE", "GAP_SEPARATION",
                 "EDGE_WALL", "PASSAGE_MARGIN", "CORNER_OFFSETS")
+    elif env == "building":
+        from igprm.envs import building as m  # type: ignore[no-redef]
+        from igprm.envs import floorplan
+
+        keys = ("SCALE_M", "R_WIDE_M", "WALL_MARGIN_M", "CAREFUL_MARGIN_M", "STEP_MARGIN_M", "HIGH_STEP",
+                "CROP", "MIN_SEPARATION_M", "MIN_FREE_FRACTION", "PLAN_FRACTION", "REAL_STEP_PROB",
+                "REAL_STEPS", "REAL_STEP_SIDE_M")
+        out = {k.lower(): getattr(m, k) for k in keys}
+        out["floorplan"] = {k.lower(): getattr(floorplan, k) for k in dir(floorplan)
+                            if k.isupper() and not k.startswith("_")}
+        out["pixel_scale_m"] = m.SCALE_M
+        out["gt_nodes"] = GT_NODES
+        return json.loads(json.dumps(out))
     else:
         from igprm.envs import indoor as m  # type: ignore[no-redef]
 
@@ -237,18 +316,25 @@ def build_dataset(env: str, out: str | Path, *, seed: int = 0, counts: dict[str,
     if isinstance(jobs, bool) or not isinstance(jobs, (int, np.integer)) or jobs == 0 or jobs < -1:
         raise ParameterError(f"jobs must be a positive integer or -1 (all cores), got {jobs!r}")
     if env == "synthetic" and (maps is not None or holdout):
-        raise ParameterError("maps and holdout apply to the indoor environment only")
+        raise ParameterError("maps and holdout apply to the indoor and building environments only")
     n_per = _check_counts(counts)
     t0 = time.perf_counter()
-    corp = load_corpus(env, corpus)
-    sentences = _sentences(corp, env)
+    if env == "building":
+        sentences, used = reading_sentences()
+        corpus_info: dict[str, Any] = {"name": "reading" if used else "reading-keys", "files": used,
+                                       "sentences": sum(len(v) for v in sentences.values())}
+    else:
+        corp = load_corpus(env, corpus)
+        sentences = _sentences(corp, env)
+        corpus_info = {"name": corp.name, "hash": corp.hash, "sentences": len(corp)}
 
     seen_maps = held_maps = None
     manifest_maps: dict[str, Any] = {}
-    if env == "indoor":
+    if env in ("indoor", "building"):
+        from igprm.envs.building import load_building_maps
         from igprm.envs.indoor import load_source_maps, split_buildings
 
-        all_maps = load_source_maps(maps)
+        all_maps = (load_building_maps if env == "building" else load_source_maps)(maps)
         seen_maps, held_maps = split_buildings(all_maps, holdout)
         manifest_maps = {
             "maps_folder": "bundled" if maps is None else str(Path(maps).resolve()),
@@ -258,7 +344,8 @@ def build_dataset(env: str, out: str | Path, *, seed: int = 0, counts: dict[str,
         }
 
     specs = [s for split in SPLITS
-             for s in plan_split(env, split, n_per[split], seed, sentences, unseen_buildings=env == "indoor")]
+             for s in plan_split(env, split, n_per[split], seed, sentences,
+                                 unseen_buildings=env in ("indoor", "building"))]
     chunks = [specs[i:i + CHUNK] for i in range(0, len(specs), CHUNK)]
     bar = tqdm(total=len(specs), desc=f"{env} dataset", unit="inst", disable=not progress, file=sys.stderr)
     results: list[list[Instance]] = []
@@ -288,7 +375,7 @@ def build_dataset(env: str, out: str | Path, *, seed: int = 0, counts: dict[str,
     manifest: dict[str, Any] = {
         "format": FORMAT, "format_version": FORMAT_VERSION, "env": env, "seed": int(seed),
         "counts": n_per, "igprm_version": __version__,
-        "corpus": {"name": corp.name, "hash": corp.hash, "sentences": len(corp)},
+        "corpus": corpus_info,
         **manifest_maps,
         "intents": list(INTENTS[env]), "params": _params(env), "files": files,
         "command": command if command is not None else " ".join(sys.argv),

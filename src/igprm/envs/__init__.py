@@ -1,13 +1,17 @@
-"""Evaluation environments: synthetic walls-and-passages maps and indoor real-building crops."""
+"""Evaluation environments: synthetic walls-and-passages maps, indoor real-building crops
+and building (floor plans and real buildings under a structured reading)."""
 
 from __future__ import annotations
 
 from igprm.errors import DatasetError
+from igprm.reading.fields import all_reading_keys
 
 #: The intents of each environment, with exactly these identifiers.
 INTENTS: dict[str, tuple[str, ...]] = {
     "synthetic": ("narrow", "wide", "shortest"),
     "indoor": ("wheeled_careful", "wheeled_rapid", "legged_careful", "legged_rapid"),
+    # the building environment's "intents" are the 27 reading keys ("wide+careful", "none", ...)
+    "building": all_reading_keys(),
 }
 
 ENVS: tuple[str, ...] = tuple(INTENTS)

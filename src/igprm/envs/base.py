@@ -149,6 +149,10 @@ def expert_cost(env: str, scene: Scene, intent: str) -> np.ndarray:
         from igprm.envs import synthetic
 
         return synthetic.expert_cost(scene, intent)
+    if env == "building":
+        from igprm.envs import building
+
+        return building.expert_cost(scene, intent)
     from igprm.envs import indoor
 
     return indoor.expert_cost(scene, intent)
@@ -220,6 +224,10 @@ def generate_scene(env: str, seed: int, maps: Any = None) -> Scene:
         from igprm.envs import synthetic
 
         return synthetic.generate_scene(seed)
+    if env == "building":  # start and goal in the zero-cost region of the plain reading
+        from igprm.envs import building
+
+        return building.generate_scene("none", seed, maps)
     from igprm.envs import indoor
 
     if maps is None:
@@ -228,8 +236,11 @@ def generate_scene(env: str, seed: int, maps: Any = None) -> Scene:
 
 
 def generate_instance(env: str, intent: str, seed: int, *, instruction: str = "", maps: Any = None,
-                      tags: dict[str, Any] | None = None) -> Instance:
+                      tags: dict[str, Any] | None = None, plans: bool = True) -> Instance:
     """A random instance of ``env`` under ``intent`` from ``seed``.
+
+    Building: ``maps`` is a sequence of :class:`igprm.envs.building.BuildingMap` (None or
+    empty: floor plans only) and ``plans`` whether procedural floor plans may be drawn.
 
     Draws scene seeds ``child_seed(seed, 0, i)``; a scene whose ground-truth path is not
     found is drawn again (up to :data:`SCENE_ATTEMPTS` times). The scene seed is recorded in
@@ -242,7 +253,12 @@ def generate_instance(env: str, intent: str, seed: int, *, instruction: str = ""
         maps = indoor.load_source_maps()
     for i in range(SCENE_ATTEMPTS):
         map_seed = child_seed(seed, 0, i)
-        scene = generate_scene(env, map_seed, maps)
+        if env == "building":  # start and goal depend on the reading: one zero-cost region
+            from igprm.envs import building
+
+            scene = building.generate_scene(intent, map_seed, maps, plans=plans)
+        else:
+            scene = generate_scene(env, map_seed, maps)
         inst = make_instance(scene, intent, instruction, seed,
                              tags={**(tags or {}), "seed": int(seed), "map_seed": map_seed})
         if inst is not None:

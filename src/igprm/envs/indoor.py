@@ -162,6 +162,21 @@ def _crop_windows(occupancy: np.ndarray) -> np.ndarray:
     return np.argwhere(sums >= MIN_FREE_FRACTION * c * c)
 
 
+def source_masks(path: str | Path) -> tuple[Any, np.ndarray]:
+    """(grid, unknown) of a map_server YAML: the :class:`igprm.Grid` read with unknown
+    cells free, and bool (H, W) unknown cells (as map_server reads them, plus map_saver's
+    unknown grey, see the module docstring). Raises :class:`igprm.IgprmError` subclasses
+    for unreadable maps."""
+    from igprm.mapio import load_map
+
+    grid = load_map(path, unknown_is_obstacle=False)
+    unknown = grid.layers.get("unknown", np.zeros(grid.shape, dtype=np.float32)) > 0.5
+    saver = _saver_unknown(Path(path))
+    if saver is not None and saver.shape == unknown.shape:
+        unknown |= saver & ~grid.occupancy
+    return grid, unknown
+
+
 def load_source_maps(folder: str | Path | None = None, *, exclude: Sequence[str] | None = None,
                      short_edge: int = SHORT_EDGE) -> list[SourceMap]:
     """Load and resize every map_server YAML of ``folder`` (default: the bundled maps).
@@ -172,7 +187,7 @@ def load_source_maps(folder: str | Path | None = None, *, exclude: Sequence[str]
 
     Raises :class:`DatasetError` when the folder does not exist or no usable map remains.
     """
-    from igprm.mapio import YAML_SUFFIXES, bundled_maps, load_map
+    from igprm.mapio import YAML_SUFFIXES, bundled_maps
 
     if folder is None:
         paths = dict(bundled_maps())
@@ -190,14 +205,10 @@ def load_source_maps(folder: str | Path | None = None, *, exclude: Sequence[str]
         if name in skip:
             continue
         try:
-            grid = load_map(path, unknown_is_obstacle=False)
+            grid, unknown = source_masks(path)
         except IgprmError as exc:
             logger.warning("skipping map %s: %s", path, exc)
             continue
-        unknown = grid.layers.get("unknown", np.zeros(grid.shape, dtype=np.float32)) > 0.5
-        saver = _saver_unknown(path)
-        if saver is not None and saver.shape == unknown.shape:
-            unknown |= saver & ~grid.occupancy
         occ = resize_occupancy(grid.occupancy, unknown, short_edge)
         if occ.shape[0] < CROP or occ.shape[1] < CROP:
             logger.warning("skipping map %s: %dx%d px after resizing, smaller than the %dx%d crop",
