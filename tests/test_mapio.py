@@ -230,14 +230,17 @@ def test_image_relative_to_yaml_folder_or_absolute(tmp_path):
     np.testing.assert_array_equal(absolute.occupancy, rel.occupancy)
 
 
-def test_optional_keys_default_like_map_server(tmp_path):
+def test_mode_defaults_to_trinary_and_nothing_else_has_a_default(tmp_path):
     write_p5(tmp_path / "m.pgm", np.array([[0, 205, 254]], dtype=np.uint8))
-    path = write_yaml(tmp_path / "map.yml", image="m.pgm", resolution=0.1, origin=[0, 0, 0.5])
+    path = map_yaml(tmp_path, "m.pgm", origin=[0, 0, 0.5])
     values, meta = mapio.read_map_values(path)
     assert values.tolist() == [[100, -1, 0]]
     assert (meta.mode, meta.negate) == ("trinary", False)
     assert (meta.occupied_thresh, meta.free_thresh) == (0.65, 0.196)
     assert meta.origin == (0.0, 0.0, 0.5)
+    bare = write_yaml(tmp_path / "bare.yml", image="m.pgm", resolution=0.1, origin=[0, 0, 0.5])
+    assert_error(MapError, "lacks required key(s) free_thresh, occupied_thresh, negate",
+                 mapio.read_map_values, bare)
 
 
 def test_mode_names_are_case_insensitive_and_negate_accepts_bools(tmp_path):

@@ -39,11 +39,14 @@ pixel/world conversion accounts for that.
 
 from __future__ import annotations
 
+import difflib
 import functools
 import hashlib
 import logging
 import math
 import os
+import re
+import struct
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
@@ -53,8 +56,9 @@ import yaml
 from PIL import Image, UnidentifiedImageError
 
 from igprm.costmap import check_cost_map
-from igprm.errors import CostMapError, MapError, ParameterError
+from igprm.errors import CostMapError, IgprmError, MapError, ParameterError
 from igprm.grid import Grid
+from igprm.maplimits import MAX_MAP_PIXELS_ENV, check_map_size, max_map_pixels
 
 logger = logging.getLogger(__name__)
 
@@ -71,8 +75,19 @@ UNKNOWN, FREE, OCCUPIED = -1, 0, 100
 SAVER_FREE, SAVER_OCCUPIED, SAVER_UNKNOWN = 254, 0, 205
 
 YAML_SUFFIXES = (".yaml", ".yml")
-_REQUIRED_KEYS = ("image", "resolution", "origin")
-_KNOWN_KEYS = frozenset({*_REQUIRED_KEYS, "negate", "occupied_thresh", "free_thresh", "mode"})
+#: The keys Nav2's ``loadMapYaml`` (nav2_map_server/src/map_io.cpp) reads without a default,
+#: in its order; only ``mode`` has one (trinary).
+REQUIRED_KEYS: tuple[str, ...] = ("image", "resolution", "origin", "free_thresh", "occupied_thresh",
+                                  "negate")
+#: Required keys that ``strict=False`` fills with map_server's bare-image defaults.
+LENIENT_DEFAULTS: dict[str, Any] = {"free_thresh": DEFAULT_FREE_THRESH,
+                                    "occupied_thresh": DEFAULT_OCCUPIED_THRESH, "negate": DEFAULT_NEGATE}
+_KNOWN_KEYS = frozenset({*REQUIRED_KEYS, "mode"})
+#: A decimal number as yaml-cpp's ``as<double>`` reads a (quoted) string scalar.
+_DECIMAL = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")
+#: yaml-cpp's spellings of a bool (lower, capitalised and upper case of each).
+_YAML_TRUE = frozenset(v for w in ("y", "yes", "true", "on") for v in (w, w.capitalize(), w.upper()))
+_YAML_FALSE = frozenset(v for w in ("n", "no", "false", "off") for v in (w, w.capitalize(), w.upper()))
 _MAPS_DIR = Path(__file__).resolve().parent / "data" / "maps"
 
 
@@ -108,41 +123,47 @@ class MapMetadata:
 
 # ------------------------------------------------------------------------- YAML fields
 def _number(value: Any, key: str, where: Path) -> float:
-    """A finite float from a YAML scalar (numeric strings accepted, as yaml-cpp does)."""
+    """A finite float from a YAML scalar (decimal strings accepted, as yaml-cpp reads them)."""
     if isinstance(value, bool) or not isinstance(value, (int, float, str)):
-        raise MapError(f"{where}: '{key}' must be a number, got {value!r}")
+        raise MapError(f"{where}: '{key}' must be a number, got {_short(value)}")
+    if isinstance(value, str) and not _DECIMAL.fullmatch(value):
+        raise MapError(f"{where}: '{key}' must be a number, got {_short(value)}")
     try:
         out = float(value)
-    except ValueError as exc:
-        raise MapError(f"{where}: '{key}' must be a number, got {value!r}") from exc
+    except OverflowError as exc:  # an int beyond float range
+        raise MapError(f"{where}: '{key}' must be finite, got {_short(value)}") from exc
     if not math.isfinite(out):
-        raise MapError(f"{where}: '{key}' must be finite, got {value!r}")
+        raise MapError(f"{where}: '{key}' must be finite, got {_short(value)}")
     return out
 
 
+def _short(value: Any, limit: int = 60) -> str:
+    """``repr(value)`` cut to ``limit`` characters for messages."""
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
 def _negate(value: Any, where: Path) -> bool:
-    """map_server reads ``negate`` as an int (non-zero = true) or else as a bool."""
+    """``negate`` as Nav2 reads it: an int (non-zero = true), else a bool (yaml-cpp's
+    y/yes/true/on and n/no/false/off, in lower, capitalised or upper case)."""
     if isinstance(value, bool):
         return value
     if isinstance(value, int):
         return value != 0
     if isinstance(value, str):
-        text = value.strip().lower()
-        if text in ("true", "yes", "on", "y"):
+        if value in _YAML_TRUE:
             return True
-        if text in ("false", "no", "off", "n"):
+        if value in _YAML_FALSE:
             return False
-        try:
-            return int(text) != 0
-        except ValueError:
-            pass
-    raise MapError(f"{where}: 'negate' must be 0, 1, true or false, got {value!r}")
+        if re.fullmatch(r"[-+]?\d+", value):
+            return int(value) != 0
+    raise MapError(f"{where}: 'negate' must be 0, 1, true or false, got {_short(value)}")
 
 
 def check_mode(mode: Any, where: str = "mode") -> str:
     """Return ``mode`` lower-cased if it names a map_server mode, else raise MapError."""
     if not isinstance(mode, str) or mode.strip().lower() not in MODES:
-        raise MapError(f"{where}: unknown mode {mode!r}; expected one of {', '.join(MODES)}")
+        raise MapError(f"{where}: unknown mode {_short(mode)}; expected one of {', '.join(MODES)}")
     return mode.strip().lower()
 
 
@@ -156,18 +177,26 @@ def _check_thresholds(occ: float, free: float, mode: str, where: Path) -> None:
         raise MapError(f"{where}: scale mode needs free_thresh < occupied_thresh, both are {occ:g}")
 
 
-def read_map_yaml(path: PathLike) -> MapMetadata:
-    """Read and check a map_server YAML file.
+def read_map_yaml(path: PathLike, *, strict: bool = True) -> MapMetadata:
+    """Read and check a map_server YAML file as Nav2's ``loadMapYaml`` does.
 
-    Required keys: ``image`` (relative to the YAML's folder, or absolute), ``resolution``
-    (> 0 m/px) and ``origin`` (exactly 3 numbers [x, y, yaw], as map_server requires; 2 are
-    refused). ``negate``, ``occupied_thresh``, ``free_thresh`` default to map_server's
-    0 / 0.65 / 0.196 (map_server itself insists on them) and ``mode`` to trinary. Unknown
-    extra keys are logged as a warning.
+    Required keys (Nav2 reads each without a default and refuses the file without it):
+    ``image`` (relative to the YAML's folder, or absolute), ``resolution`` (> 0 m/px),
+    ``origin`` (exactly 3 numbers [x, y, yaw]), ``free_thresh``, ``occupied_thresh`` (in
+    [0, 1], free <= occupied) and ``negate`` (an int, non-zero = true, or a bool). ``mode``
+    defaults to trinary. Unknown extra keys are ignored with a warning, as map_server
+    ignores them.
+
+    Args:
+        path: the YAML file.
+        strict: True (default) refuses a file without ``free_thresh``,
+            ``occupied_thresh`` or ``negate``, as map_server does; False fills them with
+            map_server's bare-image defaults 0.196 / 0.65 / 0, with a warning, for
+            hand-made files (such a file will not load in map_server).
 
     Raises:
-        MapError: missing/unreadable file, malformed YAML, missing keys or bad values; the
-            message names the file.
+        MapError: missing/unreadable file, malformed YAML, a missing (or misspelt) key
+            named in the message, or a bad value; the message names the file.
     """
     where = Path(path)
     _check_file(where, "map YAML")
@@ -176,18 +205,18 @@ def read_map_yaml(path: PathLike) -> MapMetadata:
     except UnicodeDecodeError as exc:
         raise MapError(f"{where}: not a text YAML file ({exc.reason})") from exc
     except yaml.YAMLError as exc:
-        raise MapError(f"{where}: malformed YAML: {exc}") from exc
+        raise MapError(f"{where}: malformed YAML: {_first_line(exc)}") from exc
+    except RecursionError as exc:  # deeply nested flow collections
+        raise MapError(f"{where}: malformed YAML: nested too deeply") from exc
     except OSError as exc:
         raise MapError(f"{where}: cannot read map YAML: {exc.strerror or exc}") from exc
     if not isinstance(doc, dict):
         raise MapError(f"{where}: a map YAML must be a mapping of keys "
-                       f"(image, resolution, origin, ...), got {type(doc).__name__}")
-    missing = [k for k in _REQUIRED_KEYS if k not in doc]
-    if missing:
-        raise MapError(f"{where}: map YAML lacks required key(s) {', '.join(missing)}")
+                       f"({', '.join(REQUIRED_KEYS)}), got {type(doc).__name__}")
     extra = sorted(str(k) for k in doc if k not in _KNOWN_KEYS)
     if extra:
         logger.warning("%s: ignoring unknown map YAML key(s) %s", where, ", ".join(extra))
+    doc = _required_keys(doc, extra, where, strict)
 
     image = doc["image"]
     if not isinstance(image, str) or not image.strip():
@@ -208,17 +237,45 @@ def read_map_yaml(path: PathLike) -> MapMetadata:
                        f"(map_server requires all 3), got {got}")
     origin3 = tuple(_number(v, "origin", where) for v in origin)
 
-    for key, default in (("negate", DEFAULT_NEGATE), ("occupied_thresh", DEFAULT_OCCUPIED_THRESH),
-                         ("free_thresh", DEFAULT_FREE_THRESH)):
-        if key not in doc:
-            logger.info("%s: no '%s'; using map_server's default %s", where, key, default)
     mode = check_mode(doc.get("mode", "trinary"), f"{where}: 'mode'")
-    negate = _negate(doc.get("negate", DEFAULT_NEGATE), where)
-    occ = _number(doc.get("occupied_thresh", DEFAULT_OCCUPIED_THRESH), "occupied_thresh", where)
-    free = _number(doc.get("free_thresh", DEFAULT_FREE_THRESH), "free_thresh", where)
+    negate = _negate(doc["negate"], where)
+    occ = _number(doc["occupied_thresh"], "occupied_thresh", where)
+    free = _number(doc["free_thresh"], "free_thresh", where)
     _check_thresholds(occ, free, mode, where)
     return MapMetadata(image_path, resolution, origin3, negate,  # type: ignore[arg-type]
                        occ, free, mode)
+
+
+def _required_keys(doc: dict[Any, Any], extra: list[str], where: Path, strict: bool) -> dict[Any, Any]:
+    """``doc`` with every key of :data:`REQUIRED_KEYS`, or MapError naming the missing ones
+    (and the unknown keys that look like misspellings of them). With ``strict`` False the
+    keys of :data:`LENIENT_DEFAULTS` are filled in, with a warning."""
+    missing = [k for k in REQUIRED_KEYS if k not in doc]
+    fillable = [k for k in missing if k in LENIENT_DEFAULTS]
+    if not strict and fillable:
+        logger.warning("%s: map YAML lacks %s; using map_server's defaults %s (lenient reading: "
+                       "map_server itself refuses this file)", where, ", ".join(fillable),
+                       ", ".join(f"{k}={LENIENT_DEFAULTS[k]:g}" for k in fillable))
+        doc = {**doc, **{k: LENIENT_DEFAULTS[k] for k in fillable}}
+        missing = [k for k in missing if k not in fillable]
+    if not missing:
+        return doc
+    hints = []
+    for key in missing:
+        close = difflib.get_close_matches(key, extra, n=1, cutoff=0.75)
+        if close:
+            hints.append(f"'{close[0]}' looks like a misspelt '{key}'")
+    hint = f" ({'; '.join(hints)})" if hints else ""
+    lenient = ("" if not strict or not set(missing) <= set(LENIENT_DEFAULTS)
+               else "; a lenient reading (strict=False, --lenient-map) fills in map_server's defaults")
+    raise MapError(f"{where}: map YAML lacks required key(s) {', '.join(missing)}{hint}: "
+                   f"map_server (Nav2 loadMapYaml) refuses a map without them{lenient}")
+
+
+def _first_line(exc: Exception) -> str:
+    """The first lines of a YAML error, without PyYAML's long context dumps."""
+    text = " ".join(str(exc).split())
+    return text if len(text) <= 200 else text[:197] + "..."
 
 
 # ------------------------------------------------------------------------ image pixels
@@ -254,8 +311,50 @@ def _pil_to_array(im: Image.Image, where: Path) -> np.ndarray:
         raise MapError(f"{where}: cannot convert image mode {mode} to RGB: {exc}") from exc
 
 
-def read_image_pixels(path: PathLike) -> np.ndarray:
+#: What Pillow's decoders raise for damaged files besides OSError (truncated data, bad
+#: tables, broken headers): each becomes a MapError / CostMapError.
+DECODE_ERRORS: tuple[type[BaseException], ...] = (
+    OSError, SyntaxError, ValueError, EOFError, struct.error, IndexError, KeyError, TypeError,
+    ArithmeticError, MemoryError, RecursionError)
+
+
+def open_image(path: Path, what: str, error: type[IgprmError] = MapError,
+               max_pixels: int | None = None) -> Image.Image:
+    """Open an image with Pillow, reading its header only, and refuse it before decoding
+    when it declares more than ``max_pixels`` pixels (None: :func:`max_map_pixels`).
+    Pillow's decompression-bomb guard and every header error surface as ``error``.
+    The caller closes the image (use it in a ``with`` block)."""
+    _check_file(path, what, error)
+    try:
+        im = Image.open(path)
+    except Image.DecompressionBombError as exc:
+        raise error(f"{path}: image too large for Pillow's safety limit: {exc}") from exc
+    except UnidentifiedImageError as exc:
+        raise error(f"{path}: not an image file Pillow can read") from exc
+    except DECODE_ERRORS as exc:
+        raise error(f"{path}: cannot read image header: {_reason(exc)}") from exc
+    try:
+        width, height = (int(v) for v in im.size)
+        if width < 1 or height < 1:
+            raise error(f"{path}: image has no pixels ({width}x{height})")
+        check_map_size((height, width), str(path), error, max_pixels)
+    except BaseException:
+        im.close()
+        raise
+    return im
+
+
+def _reason(exc: BaseException) -> str:
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= 160 else text[:157] + "..."
+
+
+def read_image_pixels(path: PathLike, *, max_pixels: int | None = None) -> np.ndarray:
     """Read an image file with Pillow (first frame).
+
+    The size is checked from the header before decoding: an image declaring more than
+    ``max_pixels`` (None: :func:`igprm.maplimits.max_map_pixels`, 25,000,000 unless
+    ``$IGPRM_MAX_MAP_PIXELS`` says otherwise) is refused without allocating its pixels.
 
     Returns:
         uint8 or uint16 array: (H, W) grey, or (H, W, 2) grey+alpha, (H, W, 3) RGB,
@@ -263,20 +362,19 @@ def read_image_pixels(path: PathLike) -> np.ndarray:
         maxval below 255 to 0..255, so that ``value / dtype max`` is ``value / maxval``.
 
     Raises:
-        MapError: missing file or a file Pillow cannot decode.
+        MapError: missing file, a file Pillow cannot decode, or one above the size limit.
     """
     where = Path(path)
-    _check_file(where, "image file")
-    try:
-        with Image.open(where) as im:
+    with open_image(where, "image file", MapError, max_pixels) as im:
+        try:
             im.load()
             arr = _pil_to_array(im, where)
-    except Image.DecompressionBombError as exc:
-        raise MapError(f"{where}: image too large for Pillow's safety limit: {exc}") from exc
-    except UnidentifiedImageError as exc:
-        raise MapError(f"{where}: not an image file Pillow can read") from exc
-    except (OSError, SyntaxError, ValueError) as exc:
-        raise MapError(f"{where}: cannot decode image: {exc}") from exc
+        except MapError:
+            raise
+        except Image.DecompressionBombError as exc:
+            raise MapError(f"{where}: image too large for Pillow's safety limit: {exc}") from exc
+        except DECODE_ERRORS as exc:
+            raise MapError(f"{where}: cannot decode image: {_reason(exc)}") from exc
     if arr.ndim < 2 or arr.shape[0] < 1 or arr.shape[1] < 1:
         raise MapError(f"{where}: image has no pixels (shape {arr.shape})")
     return arr
@@ -353,11 +451,12 @@ def map_server_values(pixels: np.ndarray, *, mode: str = "trinary", negate: bool
     return values
 
 
-def read_map_values(path: PathLike) -> tuple[np.ndarray, MapMetadata]:
+def read_map_values(path: PathLike, *, strict: bool = True) -> tuple[np.ndarray, MapMetadata]:
     """map_server's cell values for a map YAML or a bare occupancy image.
 
     A bare image uses map_server's defaults (trinary, negate 0, occupied_thresh 0.65,
-    free_thresh 0.196), resolution 1.0 and origin (0, 0, 0).
+    free_thresh 0.196), resolution 1.0 and origin (0, 0, 0). ``strict`` is passed to
+    :func:`read_map_yaml`.
 
     Returns:
         (values, metadata): int8 (H, W) in image row order (-1 unknown, 0..100), and the
@@ -365,7 +464,7 @@ def read_map_values(path: PathLike) -> tuple[np.ndarray, MapMetadata]:
     """
     where = Path(path)
     if where.suffix.lower() in YAML_SUFFIXES:
-        meta = read_map_yaml(where)
+        meta = read_map_yaml(where, strict=strict)
         if not meta.image.exists():
             raise MapError(f"{where}: image file {meta.image} named by 'image' not found")
     else:
@@ -404,15 +503,59 @@ def grid_from_values(values: np.ndarray, *, resolution: float = 1.0,
 
 
 # ------------------------------------------------------------------------------ loading
-def _load_npy(path: Path) -> Grid:
+def read_npy(path: Path, what: str = ".npy array", error: type[IgprmError] = MapError,
+             max_pixels: int | None = None) -> np.ndarray:
+    """A plain (numeric or bool, no pickles) array from a ``.npy`` file, its header checked
+    before the data is read: at most ``max_pixels`` values (None:
+    :func:`igprm.maplimits.max_map_pixels`), and as many data bytes as the header declares.
+
+    Raises:
+        ``error``: missing, truncated or damaged file, object arrays, format versions other
+            than 1.0 / 2.0, or more values than the limit; the message names the file.
+    """
+    _check_file(path, what, error)
+    cap = max_map_pixels() if max_pixels is None else int(max_pixels)
+    try:
+        with open(path, "rb") as fh:
+            version = np.lib.format.read_magic(fh)
+            if version == (1, 0):
+                shape, _, dtype = np.lib.format.read_array_header_1_0(fh)
+            elif version == (2, 0):
+                shape, _, dtype = np.lib.format.read_array_header_2_0(fh)
+            else:
+                raise ValueError(f"unsupported .npy format version {version[0]}.{version[1]}")
+            data_start = fh.tell()
+    except OSError as exc:
+        raise error(f"{path}: cannot read {what}: {exc.strerror or exc}") from exc
+    except DECODE_ERRORS as exc:  # bad magic, header or dtype description
+        raise error(f"{path}: not a plain .npy array ({_reason(exc)})") from exc
+    if dtype.hasobject:
+        raise error(f"{path}: the array holds Python objects (dtype {dtype}); "
+                    "only plain numeric or bool arrays are read")
+    count = math.prod(int(n) for n in shape)
+    if count > cap:
+        raise error(f"{path}: the array declares shape {tuple(shape)} = {count:,} values, above the "
+                    f"limit of {cap:,} px; crop or downsample it, or raise {MAX_MAP_PIXELS_ENV}")
+    need = count * dtype.itemsize
+    have = path.stat().st_size - data_start
+    if have < need:
+        raise error(f"{path}: truncated .npy file: the header declares {need:,} bytes of data, "
+                    f"the file holds {have:,}")
     try:
         arr = np.load(path, allow_pickle=False)
-    except ValueError as exc:
-        raise MapError(f"{path}: not a plain numeric .npy array ({exc})") from exc
-    except (OSError, EOFError) as exc:
-        raise MapError(f"{path}: cannot read .npy file: {exc}") from exc
+    except OSError as exc:
+        raise error(f"{path}: cannot read {what}: {exc.strerror or exc}") from exc
+    except DECODE_ERRORS as exc:
+        raise error(f"{path}: not a plain .npy array ({_reason(exc)})") from exc
     if not isinstance(arr, np.ndarray):
-        raise MapError(f"{path}: expected a single array in the .npy file")
+        raise error(f"{path}: expected a single array in the .npy file")
+    return arr
+
+
+def _load_npy(path: Path) -> Grid:
+    arr = read_npy(path, ".npy map")
+    if arr.dtype.fields is not None:
+        raise MapError(f"{path}: structured arrays (dtype {arr.dtype}) are not occupancy maps")
     if arr.size == 0:
         raise MapError(f"{path}: the array is empty (shape {arr.shape})")
     try:
@@ -421,7 +564,7 @@ def _load_npy(path: Path) -> Grid:
         raise MapError(f"{path}: {exc}") from exc
 
 
-def load_map(path: PathLike, *, unknown_is_obstacle: bool = True) -> Grid:
+def load_map(path: PathLike, *, unknown_is_obstacle: bool = True, strict: bool = True) -> Grid:
     """Read a map as ROS map_server reads it.
 
     Args:
@@ -430,6 +573,12 @@ def load_map(path: PathLike, *, unknown_is_obstacle: bool = True) -> Grid:
             defaults at 1 m/px and origin (0, 0, 0); or a ``.npy`` array (bool, or numeric
             with non-zero = obstacle) at 1 m/px.
         unknown_is_obstacle: whether unknown cells are obstacles (default) or free.
+        strict: a map YAML must carry every key map_server requires (default); False fills
+            a missing ``free_thresh`` / ``occupied_thresh`` / ``negate`` with map_server's
+            defaults, with a warning (see :func:`read_map_yaml`).
+
+    Images and arrays declaring more than :func:`igprm.maplimits.max_map_pixels` pixels
+    are refused from their header, before decoding.
 
     Returns:
         Grid with occupancy (H, W), resolution (m/px), origin (x, y, yaw) and the
@@ -444,7 +593,7 @@ def load_map(path: PathLike, *, unknown_is_obstacle: bool = True) -> Grid:
     if suffix == ".npy":
         grid = _load_npy(where)
     elif suffix in YAML_SUFFIXES or suffix in image_suffixes():
-        values, meta = read_map_values(where)
+        values, meta = read_map_values(where, strict=strict)
         grid = grid_from_values(values, resolution=meta.resolution, origin=meta.origin,
                                 unknown_is_obstacle=unknown_is_obstacle)
     else:
@@ -580,27 +729,27 @@ def load_cost_map(path: PathLike, shape: Sequence[int] | None = None) -> np.ndar
 
     Raises:
         CostMapError: missing or unreadable file, colour image, NaN, values outside
-            [0, 1], wrong shape; the message names the file.
+            [0, 1], wrong shape, more pixels than :func:`igprm.maplimits.max_map_pixels`
+            (checked from the header); the message names the file.
     """
     where = Path(path)
     _check_file(where, "cost map file", CostMapError)
     suffix = where.suffix.lower()
     if suffix == ".npy":
-        try:
-            arr = np.load(where, allow_pickle=False)
-        except (ValueError, OSError, EOFError) as exc:
-            raise CostMapError(f"{where}: cannot read .npy cost map: {exc}") from exc
+        arr = read_npy(where, ".npy cost map", CostMapError)
     elif suffix in image_suffixes():
-        try:
-            with Image.open(where) as im:
+        with open_image(where, "cost map file", CostMapError) as im:
+            try:
                 im.load()
                 imode = im.mode
                 raw = np.asarray(im)
-        except (OSError, SyntaxError, ValueError) as exc:
-            raise CostMapError(f"{where}: cannot read cost map image: {exc}") from exc
+            except Image.DecompressionBombError as exc:
+                raise CostMapError(f"{where}: image too large for Pillow's safety limit: {exc}") from exc
+            except DECODE_ERRORS as exc:
+                raise CostMapError(f"{where}: cannot read cost map image: {_reason(exc)}") from exc
         if imode == "L":
             arr = raw.astype(np.float32) / 255.0
-        elif imode.startswith("I;16") or (imode == "I" and raw.min() >= 0 and raw.max() <= 65535):
+        elif imode.startswith("I;16") or (imode == "I" and raw.size and raw.min() >= 0 and raw.max() <= 65535):
             arr = raw.astype(np.float32) / 65535.0
         elif imode == "1":
             arr = raw.astype(np.float32)
