@@ -1,5 +1,7 @@
-"""Results in the formats robot software reads: nav_msgs/Path (YAML or JSON), GeoJSON, and
-a Nav2 cost-filter mask (a map_server YAML + PGM pair).
+"""Results in the formats robot software reads: nav_msgs/Path (YAML or JSON), GeoJSON, a
+Nav2 cost-filter mask (a map_server YAML + PGM pair), and for named regions a Nav2 keepout
+mask (:func:`write_keepout_mask`) and GeoJSON of the regions with the path
+(:func:`regions_geojson`); see docs/regions.md.
 
 Paths here are **world** points: (N, 2) metres in the map frame of the map YAML's
 ``origin`` (convert planner pixels with :meth:`igprm.grid.Grid.pixel_to_world`).
@@ -377,3 +379,114 @@ def load_nav2_mask(yaml_path: PathLike) -> np.ndarray:
         logger.warning("%s: %d unknown cell(s) read as cost 1", yaml_path, int(unknown.sum()))
     cost = np.where(unknown, 100, values).astype(np.float32) / 100.0
     return cost
+
+
+# ---------------------------------------------------------------------- named regions
+def write_keepout_mask(yaml_path: PathLike, grid: Grid, regions: Any,
+                       names: Any = None) -> Path:
+    """Write the named regions as a Nav2 keepout filter mask: ``yaml_path``, a PGM beside it
+    and a names table ``<stem>.names.yaml``.
+
+    Cells of ``grid`` whose centre lies in one of the regions ``names`` (every region when
+    None; looked up as :meth:`igprm.regions.Regions.get` does) get OccupancyGrid value 100
+    (black, lethal: the KeepoutFilter keeps the robot out), every other cell 0 (white). The
+    YAML is the one :func:`write_nav2_mask` writes (mode scale, thresholds 0.001 / 0.999),
+    so ``igprm.load_map`` reads the zones as obstacles and :func:`igprm.load_regions` reads
+    them back as named regions (regions that touch merge into one zone named
+    ``"a+b"``; a warning says so).
+
+    Returns:
+        The YAML path.
+    """
+    from igprm.regions import Regions
+    from igprm.regions.raster import NAMES_SUFFIX, keepout_components
+
+    if not isinstance(grid, Grid):
+        raise MapError(f"grid must be an igprm Grid, got {type(grid).__name__}")
+    if not isinstance(regions, Regions):
+        raise ParameterError(f"regions must be igprm Regions, got {type(regions).__name__}")
+    out = Path(yaml_path)
+    if out.suffix.lower() not in (".yaml", ".yml"):
+        raise ParameterError(f"yaml_path must end in .yaml or .yml, got {out}")
+    if isinstance(names, str):
+        names = [names]
+    masks = regions.masks(grid, None if names is None else list(names))
+    if not masks:
+        raise ParameterError("names is empty: give at least one region to keep out")
+    union = np.zeros(grid.shape, dtype=bool)
+    for mask in masks.values():
+        union |= mask
+    labels, count = keepout_components(union)
+    table: dict[int, str] = {}
+    for number in range(1, count + 1):
+        component = labels == number
+        inside = [name for name, mask in masks.items() if (mask & component).any()]
+        table[number] = "+".join(inside)
+        if len(inside) > 1:
+            logger.warning("keepout mask %s: regions %s touch and form one zone %r", out, ", ".join(inside),
+                           table[number])
+    values = np.where(union, 100, 0).astype(np.uint8)
+    pixels = mask_values_to_pixels(values)
+    image_path = out.with_suffix(".pgm")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    Image.fromarray(pixels).save(image_path, format="PPM")
+    meta = {
+        "image": image_path.name,
+        "mode": "scale",
+        "resolution": float(grid.resolution),
+        "origin": [float(v) for v in grid.origin],
+        "negate": 0,
+        "occupied_thresh": MASK_OCCUPIED_THRESH,
+        "free_thresh": MASK_FREE_THRESH,
+    }
+    out.write_text(yaml.safe_dump(meta, sort_keys=False, default_flow_style=None), encoding="utf-8")
+    names_path = out.with_name(out.stem + NAMES_SUFFIX)
+    names_path.write_text(yaml.safe_dump({"names": table}, sort_keys=False, allow_unicode=True), encoding="utf-8")
+    logger.info("wrote Nav2 keepout mask %s + %s (%d zone(s): %s)", out, image_path.name, count,
+                ", ".join(table.values()))
+    return out
+
+
+def regions_geojson(regions: Any, grid: Grid | None = None, path_world: Any = None, *,
+                    properties: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """A GeoJSON FeatureCollection of named regions and, optionally, a path.
+
+    Region features come first (:meth:`igprm.regions.Regions.to_geojson`: Polygon or
+    MultiPolygon, ``role`` "region", ``name``, ``aliases``, ``area_m2``, with ``grid`` also
+    ``cells``); with ``path_world`` ((N, 2) world metres) the LineString and start/goal
+    Points of :func:`path_to_geojson` follow, the LineString carrying ``regions_entered``
+    (names of the regions whose cells on ``grid`` the path passes through, sampled every
+    quarter cell; needs ``grid``). :func:`igprm.load_regions` reads the file back (it skips
+    the path features).
+    """
+    from igprm.regions import Regions
+
+    if not isinstance(regions, Regions):
+        raise ParameterError(f"regions must be igprm Regions, got {type(regions).__name__}")
+    if grid is not None and not isinstance(grid, Grid):
+        raise MapError(f"grid must be an igprm Grid, got {type(grid).__name__}")
+    doc = regions.to_geojson(grid)
+    if path_world is None:
+        return doc
+    path_doc = path_to_geojson(path_world, properties=properties, frame_id=regions.frame_id)
+    if grid is not None:
+        entered = regions_entered(path_world, grid, regions)
+        path_doc["features"][0]["properties"]["regions_entered"] = entered
+    doc["features"].extend(path_doc["features"])
+    return doc
+
+
+def regions_entered(path_world: Any, grid: Grid, regions: Any) -> list[str]:
+    """Names of the regions (in file order) with a cell that the world path (N, 2) passes
+    through, checked at points every quarter cell along it."""
+    pts = _check_path(path_world)
+    pix = grid.world_to_pixel(pts)
+    samples = [pix[:1]]
+    for a, b in zip(pix[:-1], pix[1:]):
+        n = max(1, int(np.ceil(np.hypot(*(b - a)) * 4)))
+        t = np.arange(1, n + 1)[:, None] / n
+        samples.append(a + t * (b - a))
+    s = np.concatenate(samples)
+    s = s[grid.contains(s)]
+    rows, cols = np.floor(s[:, 1]).astype(np.intp), np.floor(s[:, 0]).astype(np.intp)
+    return [name for name, mask in regions.masks(grid).items() if mask[rows, cols].any()]

@@ -38,12 +38,12 @@ def parse_ring(points: Any, where: str) -> Ring:
     for i, p in enumerate(points):
         if isinstance(p, (str, bytes)) or not isinstance(p, (Sequence, np.ndarray)) or len(p) != 2:
             raise RegionError(f"{where}: point {i} must be [x, y], got {p!r}")
+        if isinstance(p[0], (bool, str)) or isinstance(p[1], (bool, str)):
+            raise RegionError(f"{where}: point {i} must hold two numbers, got {p!r}")
         try:
             x, y = float(p[0]), float(p[1])
         except (TypeError, ValueError):
             raise RegionError(f"{where}: point {i} must hold two numbers, got {p!r}") from None
-        if isinstance(p[0], bool) or isinstance(p[1], bool):
-            raise RegionError(f"{where}: point {i} must hold two numbers, got {p!r}")
         if not (math.isfinite(x) and math.isfinite(y)):
             raise RegionError(f"{where}: point {i} is not finite: {p!r}")
         rows.append((x, y))
@@ -56,13 +56,15 @@ def parse_ring(points: Any, where: str) -> Ring:
         ring = ring[keep]
     if len(ring) < 3:
         raise RegionError(f"{where}: a polygon needs at least 3 distinct points, got {len(ring)}")
-    scale = float(np.abs(ring - ring.mean(axis=0)).max())
-    if abs(signed_area(ring)) <= 1e-12 * max(scale, 1e-300) ** 2:
+    spread = np.linalg.svd(ring - ring.mean(axis=0), compute_uv=False)
+    if spread[1] <= 1e-9 * max(float(spread[0]), 1e-300):
         raise RegionError(f"{where}: polygon is degenerate (zero area: its points are collinear)")
     crossing = first_crossing([ring])
     if crossing is not None:
         (_, i), (_, j) = crossing
         raise RegionError(f"{where}: polygon intersects itself (edge {i} meets edge {j})")
+    if signed_area(ring) == 0.0:
+        raise RegionError(f"{where}: polygon is degenerate (zero area)")
     return ring
 
 
