@@ -1,0 +1,510 @@
+"""The lexicon-and-scope reader: one sentence -> :class:`Reading`.
+
+How a sentence is read (docs/reading.md has the full rules):
+
+1. tokens (contractions expanded, typos corrected against the vocabulary) are grouped into
+   items: known place names first, then the longest grammar phrase, then lexicon words;
+2. items are cut into clauses at punctuation, at "but", "so", "because", ..., at "and"/"or"
+   before a new verb or negation, and at contrasts ("rather than", "instead of", "X over Y"),
+   whose clause starts negated;
+3. in each clause a negation ("not", "no", "never", "avoid", "stay clear of", ...) flips the
+   passage/pace words after it, a post-posed one ("... is off limits") those before it, a
+   dismissal ("never mind", "regardless of") drops them; robot names flip only under a
+   negation right before them ("no wheels"); steps avoided mean careful, steps crossed,
+   allowed or dismissed mean rapid (low steps allowed say nothing); walls kept away from mean
+   wide passages, walls hugged narrow ones;
+4. each field takes the value with the larger summed evidence weight; two opposite values
+   that are both clearly said make the field ambiguous.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field as dc_field
+from typing import Any, Iterable, Sequence
+
+from igprm.embed.base import check_instruction
+from igprm.errors import InstructionError
+from igprm.reading import grammar as g
+from igprm.reading.fields import FIELD_VALUES, FIELDS
+from igprm.reading.lexicon import TYPO_FACTOR, Entry, lookup
+from igprm.reading.places import MAX_NAME_WORDS, PlaceTable, match_at, place_table
+from igprm.reading.tokens import PUNCT, Token, tokenize
+
+logger = logging.getLogger(__name__)
+
+_OPPOSITE = {"wide": "narrow", "narrow": "wide", "rapid": "careful", "careful": "rapid",
+             "wheeled": "legged", "legged": "wheeled"}
+#: Evidence weight of a pronoun that stands for an earlier passage ("stay clear of them").
+PRONOUN_WEIGHT = 1.2
+#: Evidence weight of a step or wall rule.
+RULE_WEIGHT = 1.0
+
+
+@dataclass(frozen=True)
+class Reading:
+    """What a sentence asks for.
+
+    Attributes:
+        text: the sentence (surrounding whitespace removed).
+        passage, pace, robot: values of :data:`igprm.reading.fields.FIELD_VALUES` or None
+            (not said, or said both ways equally).
+        avoid, via: place names (canonical when places were given, else the spans), in the
+            order said.
+        confidence: field -> [0, 1], how sure the reader is of that field's value (None
+            included: 1.0 when nothing was said about it).
+        evidence: field -> the words or spans that decided it.
+        ambiguous: fields said both ways ("take the narrow gaps, stay in wide corridors").
+        unknown_places: place spans said but not among the known places.
+        place_spans: the raw spans that name places, in order.
+    """
+
+    text: str
+    passage: str | None = None
+    pace: str | None = None
+    robot: str | None = None
+    avoid: tuple[str, ...] = ()
+    via: tuple[str, ...] = ()
+    confidence: dict[str, float] = dc_field(default_factory=dict)
+    evidence: dict[str, list[str]] = dc_field(default_factory=dict)
+    ambiguous: tuple[str, ...] = ()
+    unknown_places: tuple[str, ...] = ()
+    place_spans: tuple[str, ...] = ()
+
+    def fields(self) -> dict[str, str | None]:
+        """The categorical fields, ``{"passage", "pace", "robot"}``."""
+        return {"passage": self.passage, "pace": self.pace, "robot": self.robot}
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: passage, pace, robot, avoid, via, confidence, evidence, ambiguous,
+        unknown_places."""
+        return {"passage": self.passage, "pace": self.pace, "robot": self.robot,
+                "avoid": list(self.avoid), "via": list(self.via),
+                "confidence": dict(self.confidence),
+                "evidence": {k: list(v) for k, v in self.evidence.items()},
+                "ambiguous": list(self.ambiguous), "unknown_places": list(self.unknown_places)}
+
+
+@dataclass
+class _Item:
+    kind: str            # "cue", "field", "place", "word", "punct"
+    start: int           # token index range [start, end)
+    end: int
+    norm: str            # the normalised words joined by spaces
+    cue: g.Cue | None = None
+    entry: Entry | None = None
+    place: str | None = None
+    corrected: bool = False
+
+
+@dataclass
+class _Vote:
+    field: str
+    value: str
+    weight: float
+    span: str
+    clause: int
+
+
+@dataclass
+class _PlaceHit:
+    kind: str            # "avoid" or "via"
+    name: str            # canonical name, or the span when no table
+    span: str
+    known: bool
+
+
+def _items(tokens: list[Token], table: PlaceTable | None) -> list[_Item]:
+    words = [t.norm for t in tokens]
+    out: list[_Item] = []
+    i = 0
+    while i < len(tokens):
+        tok = tokens[i]
+        if tok.norm in PUNCT:
+            out.append(_Item("punct", i, i + 1, tok.norm))
+            i += 1
+            continue
+        if table:
+            hit = match_at(table, words, i)
+            if hit is not None and all(w not in PUNCT for w in words[i:i + hit[1]]):
+                out.append(_Item("place", i, i + hit[1], " ".join(words[i:i + hit[1]]),
+                                 place=hit[0]))
+                i += hit[1]
+                continue
+        for n in range(min(g.MAX_PHRASE, len(tokens) - i), 0, -1):
+            key = tuple(words[i:i + n])
+            cue = g.PHRASES.get(key)
+            if cue is not None:
+                corrected = any(t.corrected for t in tokens[i:i + n])
+                if cue.kind == "field":
+                    entry = Entry(cue.field or "", cue.value or "", cue.weight, "phrase")
+                    out.append(_Item("field", i, i + n, " ".join(key), entry=entry,
+                                     corrected=corrected))
+                else:
+                    out.append(_Item("cue", i, i + n, " ".join(key), cue=cue))
+                break
+        else:
+            found = lookup(tok.norm)
+            if found is not None:
+                out.append(_Item("field", i, i + 1, tok.norm, entry=found[1],
+                                 corrected=tok.corrected))
+            else:
+                out.append(_Item("word", i, i + 1, tok.norm))
+            n = 1
+        i += n
+    return out
+
+
+def _starts_clause(item: _Item | None) -> bool:
+    if item is None:
+        return False
+    if item.kind == "cue" and item.cue is not None and item.cue.kind in ("neg", "dismiss"):
+        return True
+    return item.norm.split()[0] in g.CLAUSE_STARTS
+
+
+def _clauses(items: list[_Item]) -> list[tuple[list[_Item], bool]]:
+    """(items, starts negated) per clause."""
+    clauses: list[tuple[list[_Item], bool]] = []
+    current: list[_Item] = []
+    negated = False
+
+    def close(next_negated: bool = False) -> None:
+        nonlocal current, negated
+        if current:
+            clauses.append((current, negated))
+        current, negated = [], next_negated if current or not next_negated else next_negated
+
+    for k, item in enumerate(items):
+        nxt = items[k + 1] if k + 1 < len(items) else None
+        if item.kind == "punct":
+            prev = current[-1] if current else None
+            if (item.norm == "," and prev is not None and nxt is not None
+                    and prev.kind == "field" and nxt.kind == "field" and prev.entry and nxt.entry
+                    and (prev.entry.field, prev.entry.value) == (nxt.entry.field, nxt.entry.value)):
+                continue  # "tight, cramped gaps": one list of adjectives
+            close()
+            continue
+        if item.kind == "cue" and item.cue is not None:
+            if item.cue.kind == "boundary":
+                close()
+                continue
+            if item.cue.kind == "contrast":
+                close(True)
+                negated = True
+                continue
+        if item.norm in ("and", "or", "and then", "plus") and _starts_clause(nxt):
+            close()
+            continue
+        if item.norm in ("over", "than") and any(
+                c.kind == "field" and c.entry and c.entry.field in ("passage", "pace") for c in current):
+            close(True)
+            negated = True
+            continue
+        current.append(item)
+    close()
+    return clauses
+
+
+class _ClauseReader:
+    """Reads one clause into votes and place hits."""
+
+    def __init__(self, text: str, tokens: list[Token], has_steps: bool, table: PlaceTable | None):
+        self.text = text
+        self.tokens = tokens
+        self.has_steps = has_steps
+        self.table = table
+
+    def span(self, first: _Item, last: _Item | None = None) -> str:
+        last = last or first
+        return self.text[self.tokens[first.start].start:self.tokens[last.end - 1].end]
+
+    def join(self, first: _Item, last: _Item) -> str:
+        """The span from ``first`` to ``last`` when they are close, else both with "…"."""
+        if last.start - first.end <= 2:
+            return self.span(first, last)
+        return f"{self.span(first)} \u2026 {self.span(last)}"
+
+    def is_step(self, item: _Item) -> bool:
+        return item.norm in g.STEP_WORDS or (self.has_steps and item.norm in ("ones", "stuff", "one"))
+
+    def read(self, items: list[_Item], negated: bool, index: int, last_passage: str | None
+             ) -> tuple[list[_Vote], list[_PlaceHit], list[str]]:
+        votes: list[_Vote] = []
+        places: list[_PlaceHit] = []
+        spans: list[str] = []
+        parity = 1 if negated else 0
+        negators: list[_Item] = []
+        dismissed = False
+        place_cue: tuple[str, int] | None = None
+        quant = traverse = close = False
+        ok = any(it.kind == "cue" and it.cue and it.cue.kind == "ok" for it in items)
+        pending: list[tuple[int, str, str, float, str, bool]] = []  # item idx, field, value, w, span, robot
+        post = [k for k, it in enumerate(items) if it.kind == "cue" and it.cue and it.cue.kind == "postneg"]
+        copular = [k for k, it in enumerate(items) if k > 0 and it.kind == "cue" and it.cue
+                   and it.cue.kind == "neg" and items[k - 1].norm in g.COPULAS]
+        flip_before = max(post + copular) if post or copular else -1
+
+        def polarity(k: int, extra: int = 0) -> int:
+            return (parity + extra + (1 if k < flip_before else 0)) % 2
+
+        def neg_span(item: _Item) -> str:
+            if negators and parity % 2 == 1:
+                return self.join(negators[-1], item)
+            if flip_before > items.index(item):
+                return self.join(item, items[flip_before])
+            return self.span(item)
+
+        for k, item in enumerate(items):
+            cue = item.cue
+            if item.kind == "cue" and cue is not None:
+                if cue.kind == "neg":
+                    if cue.place:
+                        place_cue = ("avoid" if parity % 2 == 0 else "via", k)
+                    parity += 1
+                    negators.append(item)
+                elif cue.kind == "dismiss":
+                    dismissed = True
+                elif cue.kind == "quant":
+                    quant = True
+                elif cue.kind == "close":
+                    close = True
+                elif cue.place == "via":
+                    place_cue = ("via" if parity % 2 == 0 else "avoid", k)
+                if item.norm in g.TRAVERSE_WORDS:
+                    traverse = True
+                continue
+            if item.norm in g.TRAVERSE_WORDS or item.norm.split()[0] in g.TRAVERSE_WORDS:
+                traverse = True
+            if item.kind == "place":
+                kind = self._place_kind(place_cue, k, post)
+                spans.append(self.span(item))
+                if kind is not None:
+                    places.append(_PlaceHit(kind, item.place or "", self.span(item), True))
+                continue
+            nxt = items[k + 1: k + 3]
+            if item.kind == "field" and item.entry is not None:
+                entry = item.entry
+                weight = entry.weight * (TYPO_FACTOR if item.corrected else 1.0)
+                if entry.field == "passage" and any(self.is_step(n) for n in nxt):
+                    continue  # a step's size, not a passage width
+                if entry.field == "robot":
+                    direct = k > 0 and items[k - 1].kind == "cue" and items[k - 1].cue is not None \
+                        and items[k - 1].cue.kind == "neg"
+                    if k > 1 and items[k - 1].norm in g.DETERMINERS and items[k - 2].kind == "cue" \
+                            and items[k - 2].cue is not None and items[k - 2].cue.kind == "neg":
+                        direct = True
+                    value = _OPPOSITE[entry.value] if direct else entry.value
+                    votes.append(_Vote("robot", value, weight,
+                                       self.join(items[k - 1], item) if direct else self.span(item), index))
+                    continue
+                if dismissed:
+                    continue
+                value = entry.value if polarity(k) == 0 else _OPPOSITE[entry.value]
+                votes.append(_Vote(entry.field, value, weight, neg_span(item), index))
+                continue
+            if self.is_step(item):
+                prev = [items[j].norm for j in range(max(0, k - 2), k)]
+                low = any(p in g.LOW_WORDS or (lookup(p) or ("", None))[1] is not None
+                          and lookup(p)[1].field == "passage" and lookup(p)[1].value == "narrow"
+                          for p in prev)
+                neg = polarity(k) == 1 and not dismissed
+                if neg:
+                    votes.append(_Vote("pace", "careful", RULE_WEIGHT, neg_span(item), index))
+                elif dismissed or ((ok or traverse or quant) and not low):
+                    votes.append(_Vote("pace", "rapid", RULE_WEIGHT, self.span(item), index))
+                continue
+            if item.norm in g.WALL_WORDS:
+                if polarity(k) == 1 and not dismissed:
+                    votes.append(_Vote("passage", "wide", RULE_WEIGHT, neg_span(item), index))
+                elif close:
+                    votes.append(_Vote("passage", "narrow", RULE_WEIGHT, self.span(item), index))
+                continue
+            if item.norm in g.PRONOUNS and polarity(k) == 1 and last_passage and not dismissed \
+                    and not any(v.field == "passage" for v in votes):
+                votes.append(_Vote("passage", _OPPOSITE[last_passage], PRONOUN_WEIGHT,
+                                   neg_span(item), index))
+        for hit in self._place_spans(items, place_cue_list(items), post):
+            places.append(hit)
+            spans.append(hit.span)
+        return votes, places, spans
+
+    def _place_kind(self, place_cue: tuple[str, int] | None, k: int, post: list[int]) -> str | None:
+        if any(p > k for p in post):
+            return "avoid"
+        return place_cue[0] if place_cue is not None else None
+
+    def _place_spans(self, items: list[_Item], cues: list[tuple[int, str]], post: list[int]
+                     ) -> list[_PlaceHit]:
+        """Unmatched place-like spans governed by a place cue (or before a post-posed one)."""
+        out: list[_PlaceHit] = []
+        starts = [(k + 1, kind) for k, kind in cues]
+        for p in post:
+            if p > 0:
+                first = 0
+                while first < p and (items[first].norm in g.DETERMINERS or items[first].kind == "cue"):
+                    first += 1
+                if first < p:
+                    out += self._names(items, first, p, "avoid")
+        for start, kind in starts:
+            out += self._names(items, start, len(items), kind)
+        return out
+
+    def _names(self, items: list[_Item], start: int, stop: int, kind: str) -> list[_PlaceHit]:
+        out: list[_PlaceHit] = []
+        k = start
+        while k < stop:
+            while k < stop and (items[k].norm in g.DETERMINERS or items[k].norm in ("and", "or")):
+                k += 1
+            run: list[_Item] = []
+            while k < stop and items[k].kind == "word" and items[k].norm not in g.NAME_STOP \
+                    and items[k].norm not in g.DETERMINERS and len(run) < MAX_NAME_WORDS:
+                run.append(items[k])
+                k += 1
+            if k < stop and items[k].kind in ("field", "cue") and run:
+                run = []  # "the lobby area quickly": stop; a field word inside a name: not a place
+            if run and not any(it.norm in g.STRUCTURE_WORDS or it.norm in g.COPULAS
+                               or it.norm in g.CLAUSE_STARTS or it.norm in g.PRONOUNS
+                               for it in run):
+                name = self.span(run[0], run[-1])
+                out.append(_PlaceHit(kind, name, name, False))
+            if k < stop and items[k].norm in ("and", "or") and k + 1 < stop \
+                    and items[k + 1].kind in ("word", "place"):
+                continue
+            if k < stop and items[k].kind == "place":
+                k += 1
+                continue
+            break
+        return out
+
+
+def place_cue_list(items: list[_Item]) -> list[tuple[int, str]]:
+    """(item index, "avoid" | "via") of each place cue of a clause, negation applied."""
+    out = []
+    parity = 0
+    for k, item in enumerate(items):
+        cue = item.cue
+        if item.kind != "cue" or cue is None:
+            continue
+        if cue.kind == "neg":
+            if cue.place:
+                out.append((k, "avoid" if parity % 2 == 0 else "via"))
+            parity += 1
+        elif cue.place == "via":
+            out.append((k, "via" if parity % 2 == 0 else "avoid"))
+    return out
+
+
+def _decide(votes: list[_Vote]) -> tuple[dict[str, str | None], dict[str, float],
+                                         dict[str, list[str]], tuple[str, ...]]:
+    values: dict[str, str | None] = {}
+    confidence: dict[str, float] = {}
+    evidence: dict[str, list[str]] = {}
+    ambiguous = []
+    for f in FIELDS:
+        weights = {v: 0.0 for v in FIELD_VALUES[f]}
+        clauses: dict[str, set[int]] = {v: set() for v in FIELD_VALUES[f]}
+        for vote in votes:
+            if vote.field == f:
+                weights[vote.value] += vote.weight
+                clauses[vote.value].add(vote.clause)
+        a, b = FIELD_VALUES[f]
+        win, lose = (a, b) if weights[a] >= weights[b] else (b, a)
+        if weights[win] == 0:
+            values[f], confidence[f] = None, 1.0
+            continue
+        if weights[lose] >= 0.6 and weights[lose] >= 0.5 * weights[win]:
+            ambiguous.append(f)
+        if weights[win] == weights[lose]:
+            values[f], confidence[f] = None, 0.5
+            evidence[f] = [v.span for v in votes if v.field == f]
+            continue
+        share = weights[win] / (weights[win] + weights[lose])
+        strength = 1.0 - math.exp(-2.0 * weights[win])
+        values[f] = win
+        confidence[f] = round(share * strength, 4)
+        evidence[f] = [v.span for v in votes if v.field == f and v.value == win]
+    return values, confidence, evidence, tuple(ambiguous)
+
+
+def read(text: str, places: Any = None) -> Reading:
+    """The :class:`Reading` of one instruction.
+
+    Args:
+        text: the instruction (at most :data:`igprm.embed.MAX_INSTRUCTION_CHARS` characters).
+        places: None, a sequence of place names, a mapping name -> aliases, or an object
+            with ``place_names()`` (a loaded regions file).
+
+    Raises:
+        InstructionError: empty, whitespace-only, over-long or non-string text, or a bad
+            ``places``.
+    """
+    return _read(check_instruction(text), place_table(places))
+
+
+def read_many(texts: Iterable[str], places: Any = None) -> list[Reading]:
+    """:func:`read` of each text (the place table is built once)."""
+    if isinstance(texts, str):
+        raise InstructionError("read_many() takes a sequence of instructions, got a single "
+                               "string; use read()")
+    table = place_table(places)
+    return [_read(check_instruction(t), table) for t in texts]
+
+
+def _read(text: str, table: PlaceTable | None) -> Reading:
+    tokens = tokenize(text)
+    items = _items(tokens, table)
+    has_steps = any(t.norm in g.STEP_WORDS for t in tokens)
+    reader = _ClauseReader(text, tokens, has_steps, table)
+    votes: list[_Vote] = []
+    hits: list[_PlaceHit] = []
+    spans: list[str] = []
+    last_passage: str | None = None
+    for index, (clause, negated) in enumerate(_clauses(items)):
+        v, h, s = reader.read(clause, negated, index, last_passage)
+        votes += v
+        hits += h
+        spans += s
+        for vote in v:
+            if vote.field == "passage":
+                last_passage = vote.value
+    values, confidence, evidence, ambiguous = _decide(votes)
+    avoid: list[str] = []
+    via: list[str] = []
+    unknown: list[str] = []
+    place_evidence: dict[str, list[str]] = {"avoid": [], "via": []}
+    for hit in hits:
+        if table is not None and not hit.known:
+            if hit.name not in unknown:
+                unknown.append(hit.name)
+            continue
+        target = avoid if hit.kind == "avoid" else via
+        if hit.name not in target:
+            target.append(hit.name)
+            place_evidence[hit.kind].append(hit.span)
+    for kind, names in (("avoid", avoid), ("via", via)):
+        if names:
+            evidence[kind] = place_evidence[kind]
+            confidence[kind] = 1.0
+    both = set(avoid) & set(via)
+    if both:
+        ambiguous = (*ambiguous, "places")
+    seen_spans: list[str] = []
+    for s in spans:
+        if s not in seen_spans:
+            seen_spans.append(s)
+    return Reading(text=text, passage=values["passage"], pace=values["pace"], robot=values["robot"],
+                   avoid=tuple(avoid), via=tuple(via), confidence=confidence, evidence=evidence,
+                   ambiguous=ambiguous, unknown_places=tuple(unknown), place_spans=tuple(seen_spans))
+
+
+def reading_fields(reading: Reading) -> dict[str, Any]:
+    """The DESIGN.md fields of a reading (passage, pace, robot, avoid, via) as plain values."""
+    return {"passage": reading.passage, "pace": reading.pace, "robot": reading.robot,
+            "avoid": list(reading.avoid), "via": list(reading.via)}
+
+
+def readings(texts: Sequence[str], places: Any = None) -> list[dict[str, Any]]:
+    """``to_dict()`` of :func:`read_many` (for JSON outputs)."""
+    return [r.to_dict() for r in read_many(texts, places)]
