@@ -199,11 +199,22 @@ def test_bad_parameters(synth, tmp_path):
         evaluate(synth, tmp_path, model=str(tmp_path / "missing.pt"), methods=("igprm",), **FAST)
 
 
-def test_data_hash_matches_training_rule(synth):
-    from igprm.model.train import data_hash as train_hash
+def test_data_hash_follows_the_split_files_only(synth):
+    import copy
 
     manifest = load_dataset(synth, "test").manifest
-    assert data_hash(manifest) == train_hash(manifest)
+    base = data_hash(manifest)
+    relabelled = copy.deepcopy(manifest)
+    relabelled["created_by"] = "another run"  # bookkeeping outside the files: same data
+    assert data_hash(relabelled) == base
+    edited = copy.deepcopy(manifest)
+    split = sorted(edited["files"])[0]
+    entry = edited["files"][split]
+    if isinstance(entry, dict):
+        entry["sha256"] = "0" * 64
+    else:
+        edited["files"][split] = "0" * 64
+    assert data_hash(edited) != base
 
 
 # ------------------------------------------------------------------- instructions

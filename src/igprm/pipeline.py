@@ -4,5 +4,7 @@
 
 from __future__ import annotations
 
-from igprm.dropin import *  # noqa: F401,F403
-from igprm.dropin import __all__  # noqa: F401
+import igprm.dropin as _dropin
+from igprm.dropin import *  # noqa: F403
+
+__all__ = list(_dropin.__all__)

@@ -27,6 +27,7 @@ from typing import Any, Callable, Iterator, Sequence
 
 import numpy as np
 
+from igprm.support import cache_root
 from igprm.errors import ModelError
 
 logger = logging.getLogger(__name__)
@@ -69,12 +70,8 @@ def exporter_available() -> bool:
 
 
 def default_cache_dir() -> Path:
-    """``$IGPRM_CACHE_DIR``, else ``$XDG_CACHE_HOME/igprm``, else ``~/.cache/igprm``."""
-    env = os.environ.get("IGPRM_CACHE_DIR")
-    if env:
-        return Path(env).expanduser()
-    xdg = os.environ.get("XDG_CACHE_HOME")
-    return (Path(xdg).expanduser() if xdg else Path.home() / ".cache") / "igprm"
+    """igprm's cache folder (:func:`igprm.support.cache_root`)."""
+    return cache_root()
 
 
 #: source_fingerprint results of this process, keyed by the files' (path, size, mtime): a

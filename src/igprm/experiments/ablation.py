@@ -11,7 +11,6 @@ rewritten after every variant. Stop it at any time and run the same call again.
 
 from __future__ import annotations
 
-import inspect
 import json
 import logging
 from dataclasses import dataclass
@@ -56,12 +55,6 @@ def variants(dims: Sequence[int] = DIMS, identity: bool = True, raw_dim: int = 3
     if not out:
         raise ParameterError("the ablation has no variant to run")
     return out
-
-
-def _train_supports_identity() -> bool:
-    from igprm.model.train import train
-
-    return "projection" in inspect.signature(train).parameters
 
 
 def run_ablation(out: str | Path, *, data: str | Path | None = None, corpus: str = "paper",
@@ -116,13 +109,6 @@ def run_ablation(out: str | Path, *, data: str | Path | None = None, corpus: str
         doc["variants"].append(entry)
         kwargs: dict[str, Any] = {}
         if var.identity:
-            if not _train_supports_identity():
-                entry["status"] = "skipped"
-                entry["reason"] = ("igprm.model.train() has no 'projection' argument, so the 384-D embedding "
-                                   "cannot be trained without a projection")
-                logger.warning("ablation variant %s skipped: %s", var.folder, entry["reason"])
-                _write(folder, doc)
-                continue
             kwargs["projection"] = "identity"
         vdir = folder / var.folder
         result = train(tr, va, out_dir=vdir, backbone=backbone, backbone_kwargs=backbone_kwargs,

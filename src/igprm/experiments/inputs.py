@@ -17,20 +17,12 @@ from igprm.envs import check_env
 from igprm.errors import DatasetError, ModelError
 from igprm.grid import Grid
 from igprm.hashing import file_sha256
+from igprm.support import cache_root
 
 logger = logging.getLogger(__name__)
 
 #: Spawn-key tag of the generator that draws ``--instructions`` sentences.
 _CUSTOM_KEY = 7
-
-
-def cache_root() -> Path:
-    """``$IGPRM_CACHE_DIR``, else ``$XDG_CACHE_HOME/igprm``, else ``~/.cache/igprm``."""
-    env = os.environ.get("IGPRM_CACHE_DIR")
-    if env:
-        return Path(env).expanduser()
-    xdg = os.environ.get("XDG_CACHE_HOME")
-    return (Path(xdg).expanduser() if xdg else Path.home() / ".cache") / "igprm"
 
 
 def default_dataset(env: str, *, corpus: str = "extended", seed: int = 0, jobs: int = 1,

@@ -31,8 +31,6 @@ from __future__ import annotations
 import base64
 import json
 import logging
-import os
-import tempfile
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -42,6 +40,7 @@ import numpy as np
 
 from igprm.errors import ModelError, ParameterError
 from igprm.hashing import file_sha256
+from igprm.support import atomic_write
 
 logger = logging.getLogger(__name__)
 
@@ -123,7 +122,7 @@ def export_onnx(checkpoint: str | Path, out: str | Path | None = None) -> Path:
         entry.key, entry.value = key, value
     data = graph.SerializeToString()
     _check_against_torch(data, net, payload)
-    _atomic_write(target, data)
+    atomic_write(target, data)
     logger.info("wrote %s (%d bytes) from %s", target, len(data), src)
     return target
 
@@ -145,18 +144,6 @@ def _check_against_torch(data: bytes, net: Any, payload: dict[str, Any], atol: f
     if got.shape != ref.shape or not worst <= atol:
         raise ModelError(f"the ONNX export differs from torch (largest logit difference {worst:.3g} > {atol})")
 
-
-def _atomic_write(target: Path, data: bytes) -> None:
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, target)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 @dataclass(frozen=True)
