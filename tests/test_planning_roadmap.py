@@ -61,7 +61,7 @@ def test_paths_are_collision_free_and_astar_agrees_on_solvability(problem, seed,
 def test_edges_are_unique_collision_free_and_weighted_by_the_rule(occ, seed):
     assume(not occ.all())
     cost = np.random.default_rng(seed).random(occ.shape).astype(np.float32)
-    rm = build_roadmap(occ, cost, nodes=40, seed=seed, k=5, floor=0.05, step=0.25)
+    rm = build_roadmap(occ, cost, nodes=40, seed=seed, k=5, floor=0.05, step=0.25, repair=False)
     i, j = rm.edges.T if len(rm.edges) else (np.array([], int), np.array([], int))
     assert np.all(i < j) and len(set(zip(i.tolist(), j.tolist()))) == len(rm.edges)
     assert all(ref_segment_free(occ, rm.points[a], rm.points[b]) for a, b in rm.edges)
@@ -128,7 +128,7 @@ def test_igprm_on_a_uniform_cost_equals_prm(problem, seed, level, frac):
     occ, start, goal = problem
     prm = build_roadmap(occ, None, nodes=40, policy="prm", seed=seed, k=6)
     ig = build_roadmap(occ, np.full(occ.shape, level, np.float32), nodes=40, policy="igprm", seed=seed, k=6,
-                       uniform_fraction=frac)
+                       uniform_fraction=frac, repair=False)  # the paper's IG-PRM, unrepaired
     np.testing.assert_array_equal(prm.points, ig.points)
     np.testing.assert_array_equal(prm.edges, ig.edges)
     a, b = prm.query(start, goal), ig.query(start, goal)

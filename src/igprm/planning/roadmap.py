@@ -32,6 +32,10 @@ from igprm.planning.collision import (CollisionMaps, as_occupancy, box_exits, ch
                                      middle_parts, segments_free_fast)
 from igprm.planning.edgecost import DEFAULT_FLOOR, DEFAULT_STEP, EdgeCost, check_floor_step, edge_cost, pieces
 from igprm.planning.result import PlanResult
+from igprm.planning.repair import REPAIR_LEVEL, Join, find_bridges, join_by_grid
+
+#: The repair passes of an IG-PRM roadmap: the cheap region, then the free space.
+REPAIR_LEVELS: tuple[float | None, ...] = (REPAIR_LEVEL, None)
 from igprm.planning.sampling import DEFAULT_EPS, sample_nodes
 
 log = logging.getLogger(__name__)
@@ -43,6 +47,11 @@ DEFAULT_K = 20
 DEFAULT_RADIUS: float | None = None
 #: Default share of IG-PRM nodes drawn uniformly over free space.
 DEFAULT_UNIFORM_FRACTION = 0.3
+#: Whether IG-PRM roadmaps repair components that share a free region by default
+#: (:mod:`igprm.planning.repair`; measured in docs/planning.md).
+DEFAULT_REPAIR = True
+#: Largest share of the node budget the repair may move into bridges.
+REPAIR_SHARE = 0.2
 #: Smallest weight handed to Dijkstra (zero-weight edges occur when floor = 0).
 _MIN_WEIGHT = 1e-12
 #: Rounds of cutting the blocked-free boxes off segment parts before their cell traversal,
@@ -83,6 +92,8 @@ class Roadmap:
         floor: cost per px of length at cost 0 (IG-PRM edge rule).
         step: smallest length in px charged to every cell an edge passes (IG-PRM edge rule).
         build_ms: wall-clock milliseconds the build took.
+        repair: whether the roadmap was repaired (:mod:`igprm.planning.repair`); its
+            queries then join a point that sees none of its neighbour nodes along the grid.
     """
 
     points: np.ndarray
@@ -96,6 +107,7 @@ class Roadmap:
     floor: float = DEFAULT_FLOOR
     step: float = DEFAULT_STEP
     build_ms: float = 0.0
+    repair: bool = False
     _tree: cKDTree | None = field(default=None, init=False, repr=False)
     _maps: CollisionMaps | None = field(default=None, init=False, repr=False)
     _graph: csr_matrix | None = field(default=None, init=False, repr=False)
@@ -148,6 +160,16 @@ class Roadmap:
             self._coster = edge_cost(self.cost, floor=self.floor, step=self.step, occupancy=self.occupancy)
         return free_and_weights(self.occupancy, self._cached()[1], self._coster, p0, p1)
 
+    def _grid_join(self, p: np.ndarray) -> Join | None:
+        """:func:`igprm.planning.repair.join_by_grid` of a query point on this roadmap."""
+        def check(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            ok, w = self._check_and_weigh(a, b)
+            if self.policy == "igprm":
+                return ok, w, free_and_weights(self.occupancy, self._cached()[1], self._coster, a, b, peaks=True)[2]
+            return ok, w, np.zeros(len(a))
+
+        return join_by_grid(p, self.points, self.occupancy, self.cost if self.policy == "igprm" else None, check)
+
     def query(self, start: Any, goal: Any) -> PlanResult:
         """Lowest-cost path from ``start`` to ``goal`` (pixel points (x, y)) on this roadmap.
 
@@ -167,6 +189,16 @@ class Roadmap:
         w[~ok] = np.inf
         ws, wg, w_direct = w[:len(ns)], w[len(ns):-1], w[-1]
         ns, ws = ns[ok[:len(ns)]], ws[ok[:len(ns)]]
+        pre = post = None
+        if self.repair and not np.isfinite(w_direct):  # a point that sees no node joins along the grid
+            if len(ns) == 0:
+                pre = self._grid_join(s)
+                if pre is not None:
+                    ns, ws = np.array([pre.node], dtype=np.intp), np.array([pre.weight])
+            if not np.isfinite(wg).any():
+                post = self._grid_join(g)
+                if post is not None:
+                    ng, wg = np.array([post.node], dtype=np.intp), np.array([post.weight])
         # Dijkstra from the start, appended as row n of the symmetric roadmap graph; the goal
         # is reached through the best of its neighbours (or directly from the start).
         aug = csr_matrix((np.concatenate([graph.data, np.maximum(ws, _MIN_WEIGHT)]),
@@ -181,7 +213,9 @@ class Roadmap:
             order = [int(ng[best])]
             while order[-1] != n:
                 order.append(int(pred[order[-1]]))
-            path = np.concatenate([s[None], self.points[order[-2::-1]], g[None]])
+            path = np.concatenate([s[None], np.zeros((0, 2)) if pre is None else pre.inner,
+                                   self.points[order[-2::-1]],
+                                   np.zeros((0, 2)) if post is None else post.inner[::-1], g[None]])
         elif np.isfinite(w_direct):
             cost, path = float(w_direct), np.stack([s, g])
         else:
@@ -225,7 +259,7 @@ def _symmetric_graph(n: int, edges: np.ndarray, weights: np.ndarray) -> csr_matr
 
 
 def free_and_weights(occupancy: np.ndarray, maps: CollisionMaps, coster: EdgeCost, p0: np.ndarray,
-                     p1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                     p1: np.ndarray, *, peaks: bool = False) -> Any:
     """Collision test and IG-PRM weights of segments ``p0[i] -> p1[i]`` in one cell traversal.
 
     ``coster`` must be prepared with ``occupancy`` (``edge_cost(..., occupancy=occupancy)``):
@@ -239,7 +273,9 @@ def free_and_weights(occupancy: np.ndarray, maps: CollisionMaps, coster: EdgeCos
     crossing of that part lies within ``GRID_EPS`` of a grid line or corner (a contact the
     cells can miss), the exact break-point test decides, so the result equals
     :func:`~igprm.planning.collision.segments_free_fast`. ``maps``: the occupancy's tables
-    (their clearance is not used). Returns (bool (E,), float64 (E,)).
+    (their clearance is not used). Returns (bool (E,), float64 (E,)); with ``peaks`` also
+    float64 (E,), the highest cost of a cell each segment passes (the cells the edge rule
+    charges; ``base`` for segments inside the boxes).
     """
     if not coster.with_obstacles or coster.clearance is None:
         raise ParameterError("free_and_weights needs an EdgeCost prepared with the occupancy "
@@ -247,6 +283,7 @@ def free_and_weights(occupancy: np.ndarray, maps: CollisionMaps, coster: EdgeCos
     d = p1 - p0
     weights = (coster.floor + coster.base) * np.hypot(d[:, 0], d[:, 1])
     ok = np.ones(len(p0), dtype=bool)
+    peak = np.full(len(p0), coster.base) if peaks else None
     idx = np.arange(len(p0))
     q0, q1 = p0, p1
     trims = next(rounds for size, rounds in _TRIMS_FROM if len(p0) >= size)
@@ -255,7 +292,7 @@ def free_and_weights(occupancy: np.ndarray, maps: CollisionMaps, coster: EdgeCos
         left = np.flatnonzero(t_leave + t_back <= 1.0)
         idx = idx[left]
         if len(idx) == 0:
-            return ok, weights
+            return (ok, weights, peak) if peaks else (ok, weights)
         q0, q1 = middle_parts(q0[left], q1[left], t_leave[left], t_back[left])
     parts = pieces(q0, q1, maps.shape, near_grid=True)
     free = np.bincount(parts.seg, weights=occupancy.ravel()[parts.cells], minlength=len(idx)) == 0
@@ -264,7 +301,14 @@ def free_and_weights(occupancy: np.ndarray, maps: CollisionMaps, coster: EdgeCos
         free[exact] = exact_free(maps, q0[exact], q1[exact])
     ok[idx] = free
     weights[idx] += coster.extra(parts)
-    return ok, weights
+    if not peaks:
+        return ok, weights
+    vals = coster.flat.take(parts.cells)
+    if parts.keep is not None:
+        vals[parts.keep == 0] = -np.inf
+    starts = np.searchsorted(parts.seg, np.arange(len(idx)))
+    peak[idx] = np.maximum(np.maximum.reduceat(vals, starts), coster.base)
+    return ok, weights, peak
 
 
 def neighbour_pairs(points: np.ndarray, k: int | None, radius: float | None,
@@ -284,6 +328,75 @@ def neighbour_pairs(points: np.ndarray, k: int | None, radius: float | None,
     key = np.sort(np.minimum(i, j) * n + np.maximum(i, j))
     key = key[np.concatenate([[True], key[1:] != key[:-1]])]
     return np.stack(np.divmod(key, n), axis=1).astype(np.intp)
+
+
+def _repair(occ: np.ndarray, cost: np.ndarray | None, maps: CollisionMaps, coster: EdgeCost, points: np.ndarray,
+            edges: np.ndarray, weights: np.ndarray, peaks: np.ndarray, k: int | None, radius: float | None,
+            nodes: int, tree: cKDTree) -> tuple[np.ndarray, np.ndarray, np.ndarray, cKDTree]:
+    """The roadmap after :mod:`igprm.planning.repair` (cheap level, then free level), with as
+    many of the highest-degree original nodes dropped as nodes were added (same node count).
+    ``cost`` None: a PRM roadmap (``coster`` prepared on a zero cost, weights are lengths).
+    Returns (points, edges, weights, k-d tree)."""
+    n = len(points)
+    budget = int(REPAIR_SHARE * nodes)
+
+    def check(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        ok, w, pk = free_and_weights(occ, maps, coster, a, b, peaks=True)
+        if cost is None:
+            d = b - a
+            w = np.hypot(d[:, 0], d[:, 1])
+        return ok, w, pk
+
+    added = 0
+    protected: list[np.ndarray] = []
+    for level in (REPAIR_LEVELS if cost is not None else (None,)):
+        if added >= budget:
+            break
+        bridges = find_bridges(points, edges, peaks, occ, cost, level, budget - added, check)
+        if not bridges.joined:
+            continue
+        points = np.concatenate([points, bridges.points])
+        edges = np.concatenate([edges, bridges.edges])
+        weights = np.concatenate([weights, bridges.weights])
+        peaks = np.concatenate([peaks, bridges.peaks])
+        protected.append(bridges.edges.ravel())
+        added += len(bridges.points)
+    if not protected:
+        return points, edges, weights, tree
+    tree = _tree(points)
+    if added:  # the new nodes join their neighbours like any node
+        new = np.arange(n, len(points))
+        near = _point_neighbours(tree, points[new], len(points), None if k is None else k + 1, radius)
+        a = np.concatenate([np.full(len(row), i) for i, row in zip(new, near)])
+        b = np.concatenate(near)
+        key = np.unique(np.minimum(a, b) * len(points) + np.maximum(a, b))
+        key = key[(key // len(points)) != (key % len(points))]
+        have = edges[:, 0] * len(points) + edges[:, 1]
+        key = key[~np.isin(key, have)]
+        if len(key):
+            cand = np.stack(np.divmod(key, len(points)), axis=1).astype(np.intp)
+            ok, w, pk = check(points[cand[:, 0]], points[cand[:, 1]])
+            edges = np.concatenate([edges, cand[ok]])
+            weights = np.concatenate([weights, w[ok]])
+        # Drop as many original nodes (not on a bridge) as were added: those deepest in open,
+        # flat space (largest clearance to obstacles and costlier cells), then busiest.
+        deg = np.bincount(edges.ravel(), minlength=len(points)).astype(np.float64)
+        cells = points[:n, 1].astype(np.intp) * occ.shape[1] + points[:n, 0].astype(np.intp)
+        depth = np.asarray(coster.clearance, dtype=np.float64).ravel()[cells]
+        depth = np.minimum(depth, 1e6)
+        depth[np.concatenate(protected)[np.concatenate(protected) < n]] = -1.0
+        drop = np.lexsort((-deg[:n], -depth))[:added]
+        keep = np.ones(len(points), dtype=bool)
+        keep[drop] = False
+        remap = np.cumsum(keep) - 1
+        good = keep[edges[:, 0]] & keep[edges[:, 1]]
+        edges = remap[edges[good]]
+        weights = weights[good]
+        points = points[keep]
+        edges = np.sort(edges, axis=1)
+        tree = _tree(points)
+    log.info("repair: %d bridge node(s) added in place of the busiest nodes", added)
+    return points, edges, weights, tree
 
 
 def _check_int(name: str, value: Any, minimum: int) -> int:
@@ -326,7 +439,8 @@ def make_rng(seed: Any) -> np.random.Generator:
 def build_roadmap(occupancy: np.ndarray | Grid, cost: np.ndarray | None = None, *, nodes: int = 300,
                   policy: str = "igprm", seed: int | np.random.Generator = 0, k: int | None = DEFAULT_K,
                   radius: float | None = DEFAULT_RADIUS, uniform_fraction: float = DEFAULT_UNIFORM_FRACTION,
-                  floor: float = DEFAULT_FLOOR, step: float = DEFAULT_STEP, eps: float = DEFAULT_EPS) -> Roadmap:
+                  floor: float = DEFAULT_FLOOR, step: float = DEFAULT_STEP, eps: float = DEFAULT_EPS,
+                  repair: bool | None = None) -> Roadmap:
     """Build a PRM ("prm": uniform nodes, length weights; ``cost`` ignored) or an IG-PRM
     ("igprm": cost-biased nodes, cost edge weights; ``cost`` required) roadmap.
 
@@ -334,7 +448,10 @@ def build_roadmap(occupancy: np.ndarray | Grid, cost: np.ndarray | None = None, 
     ``nodes``: number of sampled nodes (>= 2); ``k``/``radius``: neighbour rule (see module
     doc; at least one must be set); ``uniform_fraction``: weight of the uniform density in
     the IG-PRM sampling mixture; ``floor``, ``step``: edge-cost rule
-    (:mod:`igprm.planning.edgecost`); ``eps``: sampling weight 1 / (cost + eps).
+    (:mod:`igprm.planning.edgecost`); ``eps``: sampling weight 1 / (cost + eps);
+    ``repair``: bridge roadmap components that share a free region
+    (:mod:`igprm.planning.repair`, within the node budget); None: on for "igprm", off for
+    "prm" (the paper's uniform baseline).
     """
     t0 = time.perf_counter()
     occ = as_occupancy(occupancy)
@@ -355,6 +472,10 @@ def build_roadmap(occupancy: np.ndarray | Grid, cost: np.ndarray | None = None, 
     if not isinstance(uniform_fraction, (int, float, np.number)) or not 0 <= uniform_fraction <= 1:
         raise ParameterError(f"uniform_fraction must lie in [0, 1], got {uniform_fraction!r}")
     cost_map = policy_cost_map(policy, cost, occ.shape)
+    if repair is None:
+        repair = policy == "igprm" and DEFAULT_REPAIR
+    elif not isinstance(repair, (bool, np.bool_)):
+        raise ParameterError(f"repair must be True, False or None, got {repair!r}")
     rng = make_rng(seed)
 
     points = sample_nodes(occ, nodes, rng, cost_map, uniform_fraction=float(uniform_fraction), eps=eps)
@@ -370,12 +491,20 @@ def build_roadmap(occupancy: np.ndarray | Grid, cost: np.ndarray | None = None, 
     else:  # one table accepts segments as free and flat: no obstacle clearance needed
         maps = collision_maps(occ, quick=False)
         coster = edge_cost(cost_map, floor=floor, step=step, occupancy=occ)
-        ok, weights = free_and_weights(occ, maps, coster, p0, p1)
-        weights = weights[ok]
+        ok, weights, peaks = free_and_weights(occ, maps, coster, p0, p1, peaks=True)
+        weights, peaks = weights[ok], peaks[ok]
     edges = pairs[ok]
+    if repair:
+        if cost_map is None:
+            coster = edge_cost(np.zeros(occ.shape, dtype=np.float32), floor=floor, step=step, occupancy=occ)
+            peaks = np.zeros(len(edges))
+        points, edges, weights, tree = _repair(occ, cost_map, maps, coster, points, edges, weights, peaks, k,
+                                               radius, nodes, tree)
+        if cost_map is None:
+            coster = None
     build_ms = (time.perf_counter() - t0) * 1e3
     log.info("%s roadmap: %d nodes, %d of %d candidate edges free, %.2f ms",
              policy, nodes, len(edges), len(pairs), build_ms)
-    roadmap = Roadmap(points, edges, weights, occ, cost_map, policy, k, radius, floor, step, build_ms)
+    roadmap = Roadmap(points, edges, weights, occ, cost_map, policy, k, radius, floor, step, build_ms, bool(repair))
     roadmap._tree, roadmap._maps, roadmap._coster = tree, maps, coster
     return roadmap

@@ -1,0 +1,282 @@
+"""Roadmap repair: bridge roadmap components that lie in one free region of the map.
+
+A sampled roadmap can leave two parts of one free region unconnected, most often across a
+one- or two-pixel door or corridor that holds no chain of mutually visible nodes. The
+repair finds such parts and joins them along the shortest grid path between them, inside
+the node budget: every node it adds replaces the highest-degree node of the roadmap (a node
+in open, well-covered space).
+
+It runs on two *levels*, in this order:
+
+1. ``level = REPAIR_LEVEL`` (0.5): the region is the free cells of cost ``< 0.5`` (4-connected,
+   which is 8-connected without corner cutting) and the roadmap is restricted to its nodes
+   in those cells and the edges whose costliest cell is below 0.5 (the edge's *peak*). A
+   query whose start and goal lie in one such region then has a roadmap path that avoids
+   every cell of cost >= 0.5, the evaluation's success test.
+2. ``level = None``: the region is the free space and the roadmap is all of it (plain
+   connectivity, for queries the cheap region cannot serve).
+
+Per level: label the regions; find the regions holding nodes of two or more roadmap
+components; run one multi-source Dijkstra on the 8-connected grid of those regions (no
+corner cutting, moves of 1 and sqrt(2) px) from the cells of their nodes; every grid edge
+whose two cells were reached from different components is a candidate bridge of length
+``dist(u) + |uv| + dist(v)``; the shortest bridges that join components (Kruskal) are
+traced back to their two nodes. The traced chain (node, cell centres, node) is valid by
+construction (every move stays inside free cells of the region); it is shortened greedily to
+the farthest chain point each waypoint sees (exact checks of
+:func:`igprm.planning.roadmap.free_and_weights`, peak below the level) and its inner
+waypoints become nodes. New nodes also join their ``k`` nearest nodes like any node.
+
+Deterministic: no random numbers are drawn.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from scipy import ndimage
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import connected_components, dijkstra
+
+log = logging.getLogger(__name__)
+
+#: Cost level of the first repair pass (the evaluation's success threshold).
+REPAIR_LEVEL = 0.5
+#: The most chain points one waypoint looks ahead when shortening a bridge.
+_LOOKAHEAD = 96
+_SQRT2 = math.sqrt(2.0)
+#: The chain offsets a waypoint tries (a geometric ladder up to the look-ahead, and the end).
+_AHEAD = np.array([1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96])
+
+#: (p0, p1) -> (free, weight, peak cost) of segments; see roadmap.free_and_weights.
+Checker = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+
+@dataclass
+class Bridges:
+    """What a repair adds: ``points`` float64 (M, 2) new nodes (indices N.. N+M-1 after the
+    existing N), ``edges`` intp (B, 2) chain edges over old and new indices with
+    ``weights`` (B,) and ``peaks`` (B,), and the number of component pairs joined."""
+
+    points: np.ndarray
+    edges: np.ndarray
+    weights: np.ndarray
+    peaks: np.ndarray
+    joined: int
+
+
+def grid_edges(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The 8-connected moves between True cells of ``mask`` (bool (h, w)), each once:
+    (from, to) flat indices ``row * w + col`` and lengths 1 or sqrt(2); diagonal moves need
+    both side cells True (no corner cutting)."""
+    h, w = mask.shape
+    idx = np.arange(h * w).reshape(h, w)
+    src, dst, wt = [], [], []
+    for dr, dc, length in ((0, 1, 1.0), (1, 0, 1.0), (1, 1, _SQRT2), (1, -1, _SQRT2)):
+        ra, rb = slice(0, h - dr), slice(dr, h)
+        ca, cb = (slice(0, w - dc), slice(dc, w)) if dc >= 0 else (slice(1, w), slice(0, w - 1))
+        ok = mask[ra, ca] & mask[rb, cb]
+        if dr and dc:
+            ok &= mask[ra, cb] & mask[rb, ca]
+        src.append(idx[ra, ca][ok])
+        dst.append(idx[rb, cb][ok])
+        wt.append(np.full(int(ok.sum()), length))
+    return np.concatenate(src), np.concatenate(dst), np.concatenate(wt)
+
+
+def _find(parent: list[int], a: int) -> int:
+    while parent[a] != a:
+        parent[a] = parent[parent[a]]
+        a = parent[a]
+    return a
+
+
+def _chain(pred: np.ndarray, cell: int) -> list[int]:
+    """Cells from ``cell`` back to its Dijkstra source (inclusive), source last."""
+    out = [cell]
+    while pred[out[-1]] >= 0:
+        out.append(int(pred[out[-1]]))
+    return out
+
+
+def _shorten(chains: list[np.ndarray], check: Checker, level: float | None
+             ) -> list[tuple[list[int], np.ndarray, np.ndarray] | None]:
+    """Per chain (K, 2), the indices of the waypoints kept and the weights and peaks of the
+    segments between them, or None where a chain cannot be followed: from each waypoint the
+    farthest of the chain points it tries (offsets :data:`_AHEAD`, and the chain's end when
+    within the look-ahead) whose segment is free and below ``level``. All candidate
+    segments of all chains are checked in one call."""
+    starts, ends, owner = [], [], []
+    for c, chain in enumerate(chains):
+        last = len(chain) - 1
+        i = np.repeat(np.arange(last), len(_AHEAD))
+        j = i + np.tile(_AHEAD, last)
+        near_end = np.flatnonzero(last - np.arange(last) <= _LOOKAHEAD)
+        i, j = np.concatenate([i[j <= last], near_end]), np.concatenate([j[j <= last], np.full(len(near_end), last)])
+        starts.append(i)
+        ends.append(j)
+        owner.append(np.full(len(i), c))
+    si, sj, so = np.concatenate(starts), np.concatenate(ends), np.concatenate(owner)
+    offset = np.cumsum([0] + [len(ch) for ch in chains])
+    pts = np.concatenate(chains)
+    ok, wts, peak = check(pts[offset[so] + si], pts[offset[so] + sj])
+    if level is not None:
+        ok &= peak < level
+    out: list[tuple[list[int], np.ndarray, np.ndarray] | None] = []
+    for c, chain in enumerate(chains):
+        sel = np.flatnonzero((so == c) & ok)
+        best: dict[int, int] = {}
+        for t in sel:                       # the farthest good segment from each start
+            a = int(si[t])
+            if a not in best or sj[best[a]] < sj[t]:
+                best[a] = int(t)
+        keep, seg = [0], []
+        while keep[-1] < len(chain) - 1 and keep[-1] in best:
+            t = best[keep[-1]]
+            seg.append(t)
+            keep.append(int(sj[t]))
+        out.append((keep, wts[seg], peak[seg]) if keep[-1] == len(chain) - 1 else None)
+    return out
+
+
+def find_bridges(points: np.ndarray, edges: np.ndarray, peaks: np.ndarray, occupancy: np.ndarray,
+                 cost: np.ndarray | None, level: float | None, budget: int, check: Checker) -> Bridges:
+    """Bridges over one level (module doc) using at most ``budget`` new nodes.
+
+    ``points`` (N, 2) nodes, ``edges`` (E, 2) with ``peaks`` (E,) (highest cell cost along
+    each edge); ``cost`` (H, W) or None (then only ``level=None`` makes sense); ``check``
+    weighs candidate segments.
+    """
+    h, w = occupancy.shape
+    empty = Bridges(np.zeros((0, 2)), np.zeros((0, 2), dtype=np.intp), np.zeros(0), np.zeros(0), 0)
+    n = len(points)
+    mask = ~occupancy if (level is None or cost is None) else (~occupancy & (cost < level))
+    cells = (points[:, 1].astype(np.intp) * w + points[:, 0].astype(np.intp))
+    inside = mask.ravel()[cells]
+    if inside.sum() < 2:
+        return empty
+    keep_e = inside[edges[:, 0]] & inside[edges[:, 1]] if len(edges) else np.zeros(0, dtype=bool)
+    if level is not None and cost is not None:
+        keep_e &= peaks < level
+    e = edges[keep_e]
+    graph = csr_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n))
+    ncomp, comp = connected_components(graph, directed=False)
+    labels, nlab = ndimage.label(mask)
+    region = labels.ravel()[cells]
+    nodes = np.flatnonzero(inside)
+    # Regions with nodes of two or more components (most roadmaps have none: stop early).
+    key = np.unique(region[nodes].astype(np.int64) * ncomp + comp[nodes])
+    reg_of_key = key // ncomp
+    if len(key) == len(np.unique(reg_of_key)):
+        return empty
+    counts = np.bincount(reg_of_key, minlength=nlab + 1)
+    is_broken = counts > 1
+    work = is_broken[labels]
+    gu, gv, gw = grid_edges(work)
+    graph_cells = csr_matrix((gw, (gu, gv)), shape=(h * w, h * w))
+    src_nodes = nodes[is_broken[region[nodes]]]
+    src_cells, first = np.unique(cells[src_nodes], return_index=True)
+    src_nodes = src_nodes[first]                       # one node per source cell
+    dist, pred, sources = dijkstra(graph_cells, directed=False, indices=src_cells, min_only=True,
+                                   return_predecessors=True)
+    node_of_cell = np.full(h * w, -1, dtype=np.intp)
+    node_of_cell[src_cells] = src_nodes
+    cell_comp = np.where(sources >= 0, comp[node_of_cell[np.maximum(sources, 0)]], -1)
+    cu, cv = cell_comp[gu], cell_comp[gv]
+    cross = (cu != cv) & (cu >= 0) & (cv >= 0)
+    u, v, cu, cv = gu[cross], gv[cross], cu[cross], cv[cross]
+    if len(u) == 0:
+        return empty
+    total = dist[u] + gw[cross] + dist[v]
+    # The shortest bridge of each component pair, shortest first.
+    pair = np.minimum(cu, cv).astype(np.int64) * ncomp + np.maximum(cu, cv)
+    by_total = np.lexsort((v, u, total))
+    _, first = np.unique(pair[by_total], return_index=True)
+    order = by_total[np.sort(first)]
+    parent = list(range(int(comp.max()) + 1))
+    chains: list[np.ndarray] = []
+    ends: list[tuple[int, int]] = []
+    for t in order:                         # Kruskal: the shortest bridges that join components
+        a, b = _find(parent, int(cu[t])), _find(parent, int(cv[t]))
+        if a == b:
+            continue
+        parent[a] = b
+        chain_cells = np.asarray(_chain(pred, int(u[t]))[::-1] + _chain(pred, int(v[t])))
+        rows, cols = np.divmod(chain_cells, w)
+        chain = np.stack([cols + 0.5, rows + 0.5], axis=1)
+        na, nb = int(node_of_cell[chain_cells[0]]), int(node_of_cell[chain_cells[-1]])
+        chain[0], chain[-1] = points[na], points[nb]
+        chains.append(chain)
+        ends.append((na, nb))
+    new_pts: list[np.ndarray] = []
+    new_edges: list[tuple[int, int]] = []
+    new_w: list[np.ndarray] = []
+    new_p: list[np.ndarray] = []
+    joined = 0
+    for chain, (na, nb), found in zip(chains, ends, _shorten(chains, check, level)):
+        if found is None:
+            continue
+        keep, wts, pk = found
+        inner = keep[1:-1]
+        if len(new_pts) + len(inner) > budget:
+            break
+        ids = [na] + [n + len(new_pts) + i for i in range(len(inner))] + [nb]
+        new_pts.extend(chain[inner])
+        new_edges.extend((min(ids[i], ids[i + 1]), max(ids[i], ids[i + 1])) for i in range(len(ids) - 1))
+        new_w.append(wts)
+        new_p.append(pk)
+        joined += 1
+    if not joined:
+        return empty
+    log.debug("repair at level %s: %d bridges, %d new nodes", level, joined, len(new_pts))
+    return Bridges(np.asarray(new_pts, dtype=np.float64).reshape(-1, 2), np.asarray(new_edges, dtype=np.intp),
+                   np.concatenate(new_w), np.concatenate(new_p), joined)
+
+
+@dataclass
+class Join:
+    """A grid join of a query point: ``node`` the roadmap node reached, ``inner`` float64
+    (K, 2) the waypoints strictly between the point and the node, ``weight`` the summed
+    edge weights point -> waypoints -> node."""
+
+    node: int
+    inner: np.ndarray
+    weight: float
+
+
+def join_by_grid(point: np.ndarray, points: np.ndarray, occupancy: np.ndarray, cost: np.ndarray | None,
+                 check: Checker) -> Join | None:
+    """Join ``point`` (x, y) to the roadmap node nearest along the grid, for a query point
+    that sees none of its neighbour nodes: the shortest 8-connected path (no corner
+    cutting) through the cells of ``point``'s region (its cheap region, cost <
+    :data:`REPAIR_LEVEL`, when its cell is cheap, else the free space) to a cell holding a
+    node, shortened like a bridge. None when the region holds no node."""
+    h, w = occupancy.shape
+    cell = int(point[1]) * w + int(point[0])
+    level: float | None = None
+    mask = ~occupancy
+    if cost is not None and cost.ravel()[cell] < REPAIR_LEVEL:
+        level, mask = REPAIR_LEVEL, ~occupancy & (cost < REPAIR_LEVEL)
+    labels, _ = ndimage.label(mask)
+    region = labels == labels.ravel()[cell]
+    cells = points[:, 1].astype(np.intp) * w + points[:, 0].astype(np.intp)
+    candidates = np.flatnonzero(region.ravel()[cells])
+    if len(candidates) == 0:
+        return None
+    gu, gv, gw = grid_edges(region)
+    graph = csr_matrix((gw, (gu, gv)), shape=(h * w, h * w))
+    dist, pred = dijkstra(graph, directed=False, indices=cell, return_predecessors=True)
+    node = int(candidates[np.argmin(dist[cells[candidates]])])
+    chain_cells = np.asarray(_chain(pred, int(cells[node]))[::-1])
+    rows, cols = np.divmod(chain_cells, w)
+    chain = np.stack([cols + 0.5, rows + 0.5], axis=1)
+    chain = np.concatenate([np.asarray(point, dtype=np.float64)[None], chain, points[node][None]])
+    found = _shorten([chain], check, level)[0]
+    if found is None:
+        return None
+    keep, wts, _ = found
+    return Join(node, chain[keep[1:-1]], float(wts.sum()))
