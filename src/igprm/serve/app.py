@@ -9,7 +9,9 @@ threads through one bounded :class:`anyio.CapacityLimiter`, under a per-request 
 
 from __future__ import annotations
 
+import dataclasses
 import functools
+import json
 import logging
 from pathlib import Path
 from typing import Any, Callable, Literal, TypeVar
@@ -29,6 +31,7 @@ from igprm.serve.engine import PlanEngine, PlanQuery
 from igprm.serve.http_errors import ApiError
 from igprm.serve.limits import BodyLimitMiddleware
 from igprm.serve.maps import MapStore
+from igprm.serve.regions import MAX_REGION_FILES, RegionStore
 from igprm.serve.results import ResultStore
 from igprm.serve.settings import Settings
 
@@ -54,6 +57,7 @@ class PlanBody(BaseModel):
     model: str = "synthetic"
     seed: int = Field(0, ge=0, le=2**32 - 1)
     force: bool = False
+    regions: str | None = Field(None, min_length=1, max_length=200)
 
     def query(self) -> PlanQuery:
         if (self.instruction is None) == (self.instructions is None):
@@ -85,12 +89,15 @@ def create_app(settings: Settings | None = None, *, engine_factory: EngineFactor
     maps = MapStore(settings.max_map_pixels, settings.upload_cache)
     results = ResultStore(settings.result_cache)
     engine = engine_factory(settings, maps, results)
+    region_sets = RegionStore(maps, settings.upload_cache)
     app = FastAPI(title="igprm", version=__version__, description="Instruction-guided path planning")
     app.state.settings, app.state.maps, app.state.results, app.state.engine = settings, maps, results, engine
+    app.state.regions = region_sets
     limiter: list[anyio.CapacityLimiter] = []
 
     def upload_limit(scope: dict[str, Any]) -> int:
-        is_upload = scope.get("method") == "POST" and scope.get("path", "").rstrip("/") == "/api/maps"
+        path = scope.get("path", "").rstrip("/")
+        is_upload = scope.get("method") == "POST" and (path == "/api/maps" or _is_regions_upload(path))
         return settings.max_upload_bytes if is_upload else settings.max_json_bytes
 
     app.add_middleware(BodyLimitMiddleware, limit_for=upload_limit)
@@ -180,10 +187,47 @@ def create_app(settings: Settings | None = None, *, engine_factory: EngineFactor
         entry = await blocking(maps.add_upload, data, image.filename or "map", yaml_text, resolution)
         return entry.to_dict()
 
+    @app.get("/api/maps/{map_id}/regions")
+    async def map_regions(map_id: str) -> dict[str, Any]:
+        sets = await blocking(region_sets.for_map, map_id)
+        return {"map": map_id, "region_sets": [s.to_dict() for s in sets]}
+
+    @app.post("/api/maps/{map_id}/regions", status_code=201)
+    async def upload_regions(map_id: str, request: Request) -> dict[str, Any]:
+        form = await request.form(max_files=MAX_REGION_FILES, max_fields=MAX_REGION_FILES + 2)
+        uploads = [f for f in form.getlist("file") if isinstance(f, UploadFile)]
+        files = {}
+        for upload in uploads:
+            name = upload.filename or "regions"
+            if name in files:
+                raise ApiError(400, "invalid_regions", f"two uploaded files are both called {name!r}")
+            files[name] = await upload.read()
+        found = await blocking(region_sets.add_upload, map_id, files)
+        return found.to_dict()
+
+    @app.get("/api/regions/{regions_id}")
+    async def get_regions(regions_id: str) -> dict[str, Any]:
+        return (await blocking(region_sets.get, regions_id)).to_dict()
+
+    @app.get("/api/regions/{regions_id}/regions.geojson")
+    async def regions_geojson(regions_id: str) -> Response:
+        found = await blocking(region_sets.get, regions_id)
+        grid = maps.get(found.map_id).grid()
+        text = json.dumps(await blocking(found.regions.to_geojson, grid))
+        return Response(text, media_type="application/geo+json",
+                        headers={"Content-Disposition": f'attachment; filename="regions-{regions_id}.geojson"'})
+
     @app.post("/api/plan")
     async def plan(body: PlanBody) -> JSONResponse:
+        query = body.query()
+        if body.regions is not None:
+            found = await blocking(region_sets.get, body.regions)
+            if found.map_id != body.map:
+                raise ApiError(422, "invalid_regions", f"regions {body.regions!r} belong to map {found.map_id!r}, "
+                                                       f"not {body.map!r}")
+            query = _with_regions(query, found.regions)
         # a JSONResponse skips FastAPI's recursive encoder: the roadmap lists are plain already
-        return JSONResponse(await blocking(engine.plan, body.query()))
+        return JSONResponse(await blocking(engine.plan, query))
 
     @app.get("/api/results/{result_id}/cost.png")
     async def result_cost(result_id: str) -> Response:
@@ -210,6 +254,21 @@ def create_app(settings: Settings | None = None, *, engine_factory: EngineFactor
                         headers={"Content-Disposition": f'attachment; filename="nav2_mask-{result_id}.zip"'})
 
     return app
+
+
+def _is_regions_upload(path: str) -> bool:
+    """Whether ``path`` is ``/api/maps/{map_id}/regions`` (a file upload)."""
+    parts = path.split("/")
+    return len(parts) == 5 and parts[:3] == ["", "api", "maps"] and parts[4] == "regions"
+
+
+def _with_regions(query: PlanQuery, regions: Any) -> PlanQuery:
+    """``query`` carrying ``regions`` (an :class:`igprm.regions.Regions`) for the planner;
+    501 while the plan engine's query has no ``regions`` field."""
+    if "regions" not in {f.name for f in dataclasses.fields(query)}:
+        raise ApiError(501, "regions_unsupported", "this server's planner does not take regions yet: "
+                                                   "plan without 'regions'")
+    return dataclasses.replace(query, regions=regions)
 
 
 def _resolution(value: Any) -> float | None:
