@@ -5,8 +5,9 @@
 >>> vectors = embedder.embed(["aim for wider paths"])      # float32 (1, 384), unit rows
 >>> Projection(embedder.dim, 128, seed=0).apply(vectors)    # float32 (1, 128)
 
-Registered names: "minilm" (default; alias "all-MiniLM-L6-v2") and "openai" (an
-OpenAI-compatible HTTP endpoint). Importing this package loads no model and imports neither
+Registered names: "minilm" (default; alias "all-MiniLM-L6-v2"), "openai" (an
+OpenAI-compatible HTTP endpoint) and "reading" (the structured reading's one-hot code, for
+the building model). Importing this package loads no model and imports neither
 torch nor sentence-transformers; they load on the first ``embed``.
 """
 
@@ -22,14 +23,16 @@ from igprm.embed.cache import CacheInfo, CachedEmbedder
 from igprm.embed.http import OpenAIEmbedder
 from igprm.embed.minilm import MiniLMEmbedder
 from igprm.embed.projection import DEFAULT_DIM, Projection
+from igprm.embed.reading import ReadingEmbedder
 from igprm.embed.registry import get_embedder, register_embedder, registered_embedders
 
 register_embedder("minilm", MiniLMEmbedder)
 register_embedder(MiniLMEmbedder.name, MiniLMEmbedder)
 register_embedder("openai", OpenAIEmbedder)
+register_embedder("reading", ReadingEmbedder)
 
 __all__ = [
     "DEFAULT_DIM", "MAX_INSTRUCTION_CHARS", "CacheInfo", "CachedEmbedder", "Embedder",
-    "MiniLMEmbedder", "OpenAIEmbedder", "Projection", "check_instruction", "check_instructions",
+    "MiniLMEmbedder", "OpenAIEmbedder", "Projection", "ReadingEmbedder", "check_instruction", "check_instructions",
     "get_embedder", "register_embedder", "registered_embedders",
 ]

@@ -5,6 +5,7 @@ Layout (format version 1)::
     format          "igprm.costmodel"
     format_version  1
     config          {"backbone", "backbone_kwargs", "embed_dim", "layer_names", "in_channels"}
+                    (+ "derived", e.g. {"clearance_px": 16}, for networks with derived channels)
     state_dict      network weights (CPU tensors)
     embedder        {"name", "dim"}: the frozen sentence embedder the model was trained with
     projection      the random projection's state (arrays stored as tensors)
@@ -198,7 +199,7 @@ def build_network(payload: Mapping[str, Any]) -> CostNet:
 
     cfg = payload["config"]
     net = CostNet(cfg["backbone"], int(cfg["embed_dim"]), layer_names=list(cfg["layer_names"]),
-                  backbone_kwargs=dict(cfg["backbone_kwargs"]))
+                  backbone_kwargs=dict(cfg["backbone_kwargs"]), derived=cfg.get("derived"))
     if net.config["in_channels"] != cfg["in_channels"]:
         raise ModelError(f"checkpoint config says in_channels={cfg['in_channels']}, "
                          f"its backbone and layers give {net.config['in_channels']}")

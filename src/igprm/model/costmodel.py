@@ -323,23 +323,31 @@ class CostModel:
         return np.asarray(self.projection.apply(raw), dtype=np.float32)
 
     # ------------------------------------------------------------------ prediction
+    @property
+    def missing_layers(self) -> str:
+        """How a grid without one of the model's layers is read: "error" (the paper's
+        models) or "zeros" (the building model; see :mod:`igprm.model.channels`)."""
+        return str(self.data.get("missing_layers", "error"))
+
+    def map_channels(self, grid: Grid | np.ndarray) -> tuple[np.ndarray, tuple[str, ...]]:
+        """float32 (1 + C, H, W) network map channels of ``grid`` and the model layers the
+        grid lacked (read as zeros; always empty for "error" models)."""
+        from igprm.model.channels import grid_channels
+
+        return grid_channels(grid, self.layer_names, missing=self.missing_layers)
+
     def _map_input(self, grid: Grid | np.ndarray) -> np.ndarray:
         """(1 + C, H, W) float32 map channels of ``grid``, checked against the model's layers."""
         if not isinstance(grid, Grid):
             grid = Grid(np.asarray(grid))
-        given = tuple(sorted(grid.layers))
-        if set(given) != set(self.layer_names):
-            raise ModelError(f"the model expects map layers {list(self.layer_names)} "
-                             f"({len(self.layer_names)}), the grid has {list(given)} ({len(given)})")
+        out, absent = self.map_channels(grid)
+        if absent:
+            logger.info("grid has no layer(s) %s; the model reads them as 0", ", ".join(absent))
         if self.data.get("pixel_scale_source") == "manifest":
             ratio = grid.resolution / self.pixel_scale
             if abs(math.log(ratio)) > math.log(SCALE_TOLERANCE):
                 logger.warning("grid resolution %.4g m/px differs from the model's training scale %.4g m/px;"
                                " resample the map first for reliable costs", grid.resolution, self.pixel_scale)
-        out = np.empty((1 + len(self.layer_names), *grid.shape), dtype=np.float32)  # as network.map_channels
-        out[0] = grid.occupancy
-        for i, name in enumerate(self.layer_names):
-            out[1 + i] = grid.layers[name]
         return out
 
     def predict_embedded(self, maps: np.ndarray, embeddings: np.ndarray) -> np.ndarray:
@@ -419,6 +427,40 @@ class CostModel:
             InstructionError: empty, non-string or over-long text.
             ModelError: the model records no environment.
         """
+        if self.data.get("condition") == "label":  # conditioned on the structured reading
+            return read_structured(text)
         from igprm.understanding.api import interpret_with
 
         return interpret_with(self.embedder, self.env, text)
+
+
+class StructuredInterpretation:
+    """What a reading-conditioned model (the building model) understands: the structured
+    reading of :func:`igprm.reading.read` (``reading``) and its fields as plain JSON."""
+
+    def __init__(self, text: str, reading: Any) -> None:
+        self.text = text
+        self.reading = reading
+
+    def to_dict(self) -> dict[str, Any]:
+        """{"text", "intent", "reading"}: intent is the reading key ("wide+careful")."""
+        from igprm.reading.fields import FIELDS, reading_key
+
+        r = self.reading
+        if hasattr(r, "to_dict"):
+            fields = dict(r.to_dict())
+        elif isinstance(r, Mapping):
+            fields = dict(r)
+        else:
+            fields = {f: getattr(r, f, None) for f in FIELDS}
+        return {"text": self.text, "intent": reading_key(fields), "reading": fields}
+
+
+def read_structured(text: str) -> StructuredInterpretation:
+    """:class:`StructuredInterpretation` of ``text`` (InstructionError for bad text;
+    ModelError when the structured reader is not installed)."""
+    from igprm.embed import check_instruction
+    from igprm.embed.reading import _reader
+
+    checked = check_instruction(text)
+    return StructuredInterpretation(checked, _reader()(checked))

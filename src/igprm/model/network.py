@@ -6,6 +6,13 @@ in ``layer_names`` order (for example ``step_height``), then the ``embed_dim`` e
 the projected instruction embedding, each repeated over H x W. ``in_channels`` of the
 backbone is therefore ``1 + len(layer_names) + embed_dim``.
 
+Derived channels (``derived={"clearance_px": K}``, the building model): after padding,
+the network appends one channel computed from occupancy inside the graph (so torch, ONNX
+and tiled prediction agree): the clearance to the nearest obstacle in pixels, clipped at
+``K`` and divided by ``K`` (alternating 3x3 square and plus-shaped dilations, an octagonal
+approximation of the Euclidean distance; the outside of the map is not an obstacle for it).
+``in_channels`` then counts it too.
+
 Any H x W works: maps are padded at the bottom and right up to the backbone's
 ``size_multiple`` (32 for vgg16, 8 for the light U-Nets) and the output is cropped back.
 Padding treats the outside of the map as obstacle (occupancy padded with 1, as a robot may
@@ -42,6 +49,32 @@ def map_channels(occupancy: np.ndarray, layers: np.ndarray | None = None) -> np.
     if extra.shape[:-3] != occ.shape[:-3] or extra.shape[-2:] != occ.shape[-2:]:
         raise ModelError(f"layers of shape {extra.shape} do not fit occupancy of shape {np.shape(occupancy)}")
     return np.ascontiguousarray(np.concatenate([occ, extra], axis=-3))
+
+
+def clearance_channel(occupancy: torch.Tensor, steps: int) -> torch.Tensor:
+    """float (N, 1, H, W) in [0, 1]: clearance in px to the nearest obstacle (occupancy
+    (N, 1, H, W), 1 = obstacle), clipped at ``steps`` and divided by it; 0 on obstacles."""
+    cur = occupancy
+    total = torch.zeros_like(occupancy)
+    for i in range(steps):
+        if i % 2 == 0:
+            cur = F.max_pool2d(cur, 3, stride=1, padding=1)
+        else:
+            cur = torch.maximum(F.max_pool2d(cur, (1, 3), stride=1, padding=(0, 1)),
+                                F.max_pool2d(cur, (3, 1), stride=1, padding=(1, 0)))
+        total = total + (1.0 - cur)
+    return total * (1.0 / steps) * (1.0 - occupancy)
+
+
+def _check_derived(derived: Mapping[str, Any] | None) -> dict[str, int]:
+    out = dict(derived or {})
+    unknown = sorted(set(out) - {"clearance_px"})
+    if unknown:
+        raise ModelError(f"unknown derived channel(s) {', '.join(unknown)}; known: clearance_px")
+    k = out.get("clearance_px")
+    if k is not None and (isinstance(k, bool) or not isinstance(k, int) or k < 1):
+        raise ModelError(f"derived clearance_px must be a positive integer, got {k!r}")
+    return out
 
 
 def _fusable(stem: nn.Module | None, in_channels: int) -> bool:
@@ -85,10 +118,13 @@ class CostNet(nn.Module):
         embed_dim: length d of the (projected) instruction embedding.
         layer_names: names of the extra map layers after occupancy, in channel order.
         backbone_kwargs: keyword arguments for the backbone factory.
+        derived: channels computed inside the network (module docstring), e.g.
+            ``{"clearance_px": 16}``; None or empty: none (the paper's models).
     """
 
     def __init__(self, backbone: str, embed_dim: int, layer_names: Sequence[str] = (),
-                 backbone_kwargs: Mapping[str, Any] | None = None) -> None:
+                 backbone_kwargs: Mapping[str, Any] | None = None,
+                 derived: Mapping[str, Any] | None = None) -> None:
         super().__init__()
         if isinstance(embed_dim, bool) or not isinstance(embed_dim, int) or embed_dim < 1:
             raise ModelError(f"embed_dim must be a positive integer, got {embed_dim!r}")
@@ -96,16 +132,20 @@ class CostNet(nn.Module):
         if len(set(names)) != len(names):
             raise ModelError(f"layer names must be distinct, got {names}")
         kwargs = dict(backbone_kwargs or {})
+        self.derived = _check_derived(derived)
         self.n_map_channels = 1 + len(names)
+        n_derived = 1 if self.derived.get("clearance_px") else 0
         self.embed_dim = embed_dim
         self.config: dict[str, Any] = {
             "backbone": backbone,
             "backbone_kwargs": kwargs,
             "embed_dim": embed_dim,
             "layer_names": names,
-            "in_channels": self.n_map_channels + embed_dim,
+            "in_channels": self.n_map_channels + n_derived + embed_dim,
         }
-        self.backbone = create_backbone(backbone, self.n_map_channels + embed_dim, **kwargs)
+        if self.derived:
+            self.config["derived"] = dict(self.derived)
+        self.backbone = create_backbone(backbone, self.config["in_channels"], **kwargs)
         self.size_multiple = int(getattr(self.backbone, "size_multiple", 1))
         self.channels_last = False
         #: compute the backbone's first convolution without materialising the broadcast
@@ -153,6 +193,9 @@ class CostNet(nn.Module):
 
     def forward_padded(self, padded: torch.Tensor, embedding: torch.Tensor) -> torch.Tensor:
         """Logits for maps already padded to ``size_multiple`` (see :meth:`pad`); no checks."""
+        k = self.derived.get("clearance_px")
+        if k:
+            padded = torch.cat([padded, clearance_channel(padded[:, :1], int(k))], dim=1)
         if self.fused_stem:
             if self.channels_last:
                 padded = padded.contiguous(memory_format=torch.channels_last)

@@ -45,7 +45,15 @@ logger = logging.getLogger(__name__)
 
 BEST, LAST, HISTORY = "best.pt", "last.pt", "history.json"
 #: Values of settings added after the first format, for last.pt files that predate them.
-_SETTING_DEFAULTS = {"projection": "gaussian", "resample_instructions": False}
+_SETTING_DEFAULTS = {"projection": "gaussian", "resample_instructions": False, "condition": "text", "derived": {}}
+#: Settings an environment implies when the caller leaves them at None: the building model
+#: is conditioned on the label's structured reading, reads a missing step layer as flat
+#: floor and derives a clearance channel (16 px = 1.6 m at its 0.1 m/px scale).
+ENV_DEFAULTS: dict[str, dict[str, Any]] = {
+    "building": {"condition": "label", "missing_layers": "zeros", "derived": {"clearance_px": 16},
+                 "embedder": "reading", "projection": "identity"},
+}
+CONDITIONS = ("text", "label")
 #: Manifest keys read (first found wins) for the metres-per-pixel of the training maps.
 PIXEL_SCALE_KEYS = ("pixel_scale_m", "resolution_m_per_px", "resolution")
 
@@ -143,12 +151,21 @@ def _check_split(split: Any, label: str) -> tuple[np.ndarray, np.ndarray | None,
     return occ.astype(bool), layers, cost, texts
 
 
-def _embedding_table(embedder: Any, projection: Any, texts: Sequence[str]) -> tuple[torch.Tensor, dict[str, int]]:
+def _embedding_table(embedder: Any, projection: Any, texts: Sequence[str], *, labels: bool = False
+                     ) -> tuple[torch.Tensor, dict[str, int]]:
     from igprm.embed import check_instruction
 
     distinct = list(dict.fromkeys(check_instruction(t) for t in texts))
-    logger.info("embedding %d distinct instructions with %s", len(distinct), embedder.name)
-    raw = np.asarray(embedder.embed(distinct), dtype=np.float32)
+    logger.info("embedding %d distinct %s with %s", len(distinct), "labels" if labels else "instructions",
+                embedder.name)
+    if labels:
+        inner = getattr(embedder, "inner", embedder)  # a CachedEmbedder wraps the real one
+        if not hasattr(inner, "embed_labels"):
+            raise ParameterError(f"embedder {embedder.name!r} cannot embed labels; condition 'label' "
+                                 "needs one with embed_labels (the 'reading' embedder)")
+        raw = np.asarray(inner.embed_labels(distinct), dtype=np.float32)
+    else:
+        raw = np.asarray(embedder.embed(distinct), dtype=np.float32)
     table = torch.from_numpy(np.asarray(projection.apply(raw), dtype=np.float32).copy())
     return table, {t: i for i, t in enumerate(distinct)}
 
@@ -251,8 +268,9 @@ def train(train_split: Any, val_split: Any, *, out_dir: str | Path, backbone: st
           backbone_kwargs: Mapping[str, Any] | None = None, embed_dim: int = 128, epochs: int = 30,
           batch_size: int = 64, lr: float = 1e-3, seed: int = 0, embedder: Any = "minilm",
           resume: bool = True, device: str = "auto", bf16: bool = False,
-          channels_last: bool | None = None, projection: str = "gaussian",
-          resample_instructions: bool = False, progress: bool = True) -> TrainResult:
+          channels_last: bool | None = None, projection: str | None = None,
+          resample_instructions: bool = False, progress: bool = True, condition: str | None = None,
+          derived: Mapping[str, Any] | None = None, missing_layers: str | None = None) -> TrainResult:
     """Train a cost network on ``train_split``, selecting by loss on ``val_split``.
 
     Args:
@@ -274,12 +292,36 @@ def train(train_split: Any, val_split: Any, *, out_dir: str | Path, backbone: st
         resample_instructions: each epoch, draw every training instance's sentence afresh
             from the training sentences of its intent (seeded; needs ``train_split.intent``).
         progress: show a tqdm progress bar.
+        condition: "text" (embed each instance's sentence, the paper) or "label" (embed its
+            intent label with the embedder's ``embed_labels``: the building model's reading
+            key, so reader mistakes never reach training).
+        derived: channels the network derives from occupancy (``{"clearance_px": K}``).
+        missing_layers: recorded for prediction: "error" or "zeros" (see
+            :mod:`igprm.model.channels`).
+        ``embedder``, ``projection``, ``condition``, ``derived`` and ``missing_layers`` left
+        at None (or the defaults "minilm"/"gaussian") take the environment's
+        :data:`ENV_DEFAULTS` (the building model: label, reading, identity, clearance 16 px,
+        zeros), else the paper's settings.
 
     Raises:
         DatasetError: malformed splits or splits that disagree on layers.
         ParameterError: bad hyper-parameters.
         ModelError: ``out_dir`` holds a run with other settings (the message names them).
     """
+    env_of = (getattr(train_split, "manifest", None) or {}).get("env") or getattr(train_split, "env", None)
+    implied = ENV_DEFAULTS.get(str(env_of), {})
+    if embedder == "minilm" and "embedder" in implied:
+        embedder = implied["embedder"]
+    projection = projection or implied.get("projection", "gaussian")
+    condition = condition or implied.get("condition", "text")
+    derived = dict(implied.get("derived", {}) if derived is None else derived)
+    missing_layers = missing_layers or implied.get("missing_layers", "error")
+    if condition not in CONDITIONS:
+        raise ParameterError(f"condition must be one of {', '.join(CONDITIONS)}, got {condition!r}")
+    if missing_layers not in ("error", "zeros"):
+        raise ParameterError(f"missing_layers must be 'error' or 'zeros', got {missing_layers!r}")
+    if projection == "identity" and embed_dim == 128 and implied.get("projection") == "identity":
+        embed_dim = int(_resolve_embedder(embedder).dim)  # the default d follows the code length
     _check_positive(embed_dim=embed_dim, epochs=epochs, batch_size=batch_size, lr=lr)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ParameterError(f"seed must be a non-negative integer, got {seed!r}")
@@ -308,12 +350,18 @@ def train(train_split: Any, val_split: Any, *, out_dir: str | Path, backbone: st
         "projection": projection, "layer_names": names, "batch_size": batch_size, "lr": float(lr), "seed": seed,
         "embedder": str(emb.name), "bf16": bool(bf16), "data_hash": data_hash(manifest),
         "n_train": int(occ.shape[0]), "n_val": int(v_occ.shape[0]),
-        "resample_instructions": bool(resample_instructions),
+        "resample_instructions": bool(resample_instructions), "condition": condition, "derived": derived,
     }
     data_info = {"env": env, "intents": intents, "manifest_hash": manifest_hash(manifest),
                  "data_hash": settings["data_hash"], "corpus": manifest.get("corpus"),
                  "pixel_scale_m": scale, "pixel_scale_source": scale_source,
-                 "n_train": settings["n_train"], "n_val": settings["n_val"]}
+                 "n_train": settings["n_train"], "n_val": settings["n_val"],
+                 "condition": condition, "missing_layers": missing_layers}
+    if condition == "label":
+        texts = [str(t) for t in getattr(train_split, "intent", [])]
+        v_texts = [str(t) for t in getattr(val_split, "intent", [])]
+        if len(texts) != occ.shape[0] or len(v_texts) != v_occ.shape[0]:
+            raise DatasetError("condition 'label' needs one intent label per instance in both splits")
 
     start_epoch = 0
     last_path = out / LAST
@@ -328,7 +376,7 @@ def train(train_split: Any, val_split: Any, *, out_dir: str | Path, backbone: st
     from igprm.embed import Projection
 
     proj = Projection(int(emb.dim), embed_dim, seed=seed, identity=projection == "identity")
-    table, index = _embedding_table(emb, proj, [*texts, *v_texts])
+    table, index = _embedding_table(emb, proj, [*texts, *v_texts], labels=condition == "label")
     table = table.to(dev)
     tr = _tensors(occ, layers, cost, texts, index, dev)
     va = _tensors(v_occ, v_layers, v_cost, v_texts, index, dev)
@@ -336,7 +384,7 @@ def train(train_split: Any, val_split: Any, *, out_dir: str | Path, backbone: st
 
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(seed)
-        net = CostNet(backbone, embed_dim, layer_names=names, backbone_kwargs=backbone_kwargs)
+        net = CostNet(backbone, embed_dim, layer_names=names, backbone_kwargs=backbone_kwargs, derived=derived)
     net.to(dev)
     if use_cl:
         net.set_channels_last(True)
