@@ -10,12 +10,16 @@ const EDGE_COLOR = "rgba(90, 90, 90, 0.22)";
 const NODE_COLOR = "rgba(70, 70, 70, 0.55)";
 const FREE_GREY = 254;                      // the map PNG's free cells (maps.py)
 const MAX_VIEW = { width: 900, height: 640 }; // largest drawn map, CSS pixels
+// Region colours (fill drawn translucent), one per region in file order.
+const REGION_COLORS = ["#d9480f", "#2b8a3e", "#5f3dc4", "#c2255c", "#1864ab", "#e67700", "#0b7285", "#862e9c",
+  "#5c940d", "#a61e4d"];
 
 const $ = (id) => document.getElementById(id);
 
 const state = {
   maps: [], models: [], map: null, mapImage: null, mapPixels: null,
   start: null, goal: null, response: null, request: null, costImages: {}, mapToken: 0,
+  regionSets: [], regions: null, labelBoxes: [],
 };
 
 // Exposed for people debugging the page and for the end-to-end test.
@@ -116,8 +120,133 @@ async function selectMap(id) {
   sizeCanvas($("map-canvas"), MAX_VIEW.width, MAX_VIEW.height);
   clearResults();
   updatePoints();
+  await loadRegions(map.id);
+  if (token !== state.mapToken) return;
   redraw();
   setState("ready");
+}
+
+// ------------------------------------------------------------------ named places
+async function loadRegions(mapId, selectId) {
+  let sets = [];
+  try {
+    sets = (await api(`/api/maps/${encodeURIComponent(mapId)}/regions`)).region_sets;
+  } catch (err) {
+    status(`cannot load the map's regions: ${err.message}`, "error");
+  }
+  state.regionSets = sets;
+  const select = $("regions-select");
+  select.innerHTML = "";
+  select.append(el("option", { value: "" }, "none"));
+  for (const s of sets) {
+    const label = s.source === "bundled" ? `bundled: ${s.name}` : `uploaded: ${s.name}`;
+    select.append(el("option", { value: s.id }, `${label} (${s.names.length})`));
+  }
+  const pick = selectId || (sets.length ? sets[0].id : "");
+  select.value = pick;
+  selectRegions(pick);
+}
+
+function selectRegions(id) {
+  state.regions = state.regionSets.find((s) => s.id === id) || null;
+  renderPlaces();
+  redraw();
+}
+
+function regionColor(i) { return REGION_COLORS[i % REGION_COLORS.length]; }
+
+function renderPlaces() {
+  const box = $("regions-list");
+  box.innerHTML = "";
+  if (!state.regions) {
+    box.append(el("div", { class: "muted" }, state.regionSets.length ? "no regions chosen" : "this map has no regions: upload a file"));
+    return;
+  }
+  state.regions.regions.forEach((r, i) => {
+    const sw = el("i", {});
+    sw.style.background = regionColor(i);
+    const title = r.aliases.length ? `also: ${r.aliases.join(", ")}` : r.name;
+    const chip = el("button", { type: "button", class: "place", title, "data-place": r.name,
+      onclick: () => insertPlace(r.name) }, sw, r.name);
+    chip.append(el("small", {}, `${fmt(r.area_m2, 0)} m²`));
+    box.append(chip);
+  });
+}
+
+function insertPlace(name) {
+  const box = $("instruction");
+  const start = box.selectionStart ?? box.value.length, end = box.selectionEnd ?? box.value.length;
+  const before = box.value.slice(0, start), after = box.value.slice(end);
+  const pad = before && !/\s$/.test(before) ? " " : "";
+  const tail = after && !/^[\s,.;]/.test(after) ? " " : "";
+  box.value = before + pad + name + tail + after;
+  const at = (before + pad + name).length;
+  box.focus();
+  box.setSelectionRange(at, at);
+  status(`inserted “${name}”`, "ok");
+}
+
+async function uploadRegions(ev) {
+  ev.preventDefault();
+  const files = $("regions-files").files;
+  if (!state.map) return;
+  if (!files.length) { status("choose a regions file to upload", "error"); return; }
+  const form = new FormData();
+  for (const f of files) form.append("file", f);
+  status("uploading regions…");
+  try {
+    const found = await api(`/api/maps/${encodeURIComponent(state.map.id)}/regions`, { method: "POST", body: form });
+    await loadRegions(state.map.id, found.id);
+    status(`regions ${found.name}: ${found.names.join(", ")}`, "ok");
+  } catch (err) {
+    status(`regions refused: ${err.message}`, "error");
+  }
+}
+
+function drawRegions(canvas, ctx, sx, sy, withLabels) {
+  if (!state.regions || !$("show-regions").checked) return;
+  const boxes = [];
+  const font = Math.max(11, Math.min(15, Math.round(canvas.width / 70)));
+  ctx.save();
+  state.regions.regions.forEach((r, i) => {
+    const color = regionColor(i);
+    ctx.beginPath();
+    for (const rings of r.parts) {
+      for (const ring of rings) {
+        ctx.moveTo(ring[0][0] * sx, ring[0][1] * sy);
+        for (const [x, y] of ring.slice(1)) ctx.lineTo(x * sx, y * sy);
+        ctx.closePath();
+      }
+    }
+    ctx.globalAlpha = 0.2;
+    ctx.fillStyle = color;
+    ctx.fill("evenodd");
+    ctx.globalAlpha = 0.9;
+    ctx.strokeStyle = color;
+    ctx.lineWidth = 1.5;
+    ctx.stroke();
+    if (!withLabels) return;
+    ctx.globalAlpha = 1;
+    ctx.font = `600 ${font}px system-ui, sans-serif`;
+    const w = ctx.measureText(r.name).width + 8, h = font + 6;
+    const x = r.label[0] * sx - w / 2, y = r.label[1] * sy - h / 2;
+    ctx.fillStyle = "rgba(255, 255, 255, 0.85)";
+    ctx.fillRect(x, y, w, h);
+    ctx.strokeRect(x, y, w, h);
+    ctx.fillStyle = color;
+    ctx.textBaseline = "middle";
+    ctx.fillText(r.name, x + 4, y + h / 2);
+    boxes.push({ name: r.name, x, y, w, h });
+  });
+  ctx.restore();
+  if (withLabels) state.labelBoxes = boxes;
+}
+
+function placeAt(canvas, ev) {
+  const rect = canvas.getBoundingClientRect();
+  const cx = (ev.clientX - rect.left) * canvas.width / rect.width, cy = (ev.clientY - rect.top) * canvas.height / rect.height;
+  const hit = state.labelBoxes.find((b) => cx >= b.x && cx <= b.x + b.w && cy >= b.y && cy <= b.y + b.h);
+  return hit ? hit.name : null;
 }
 
 function isFree(x, y) {
@@ -200,6 +329,8 @@ function drawScene(canvas, result) {
   ctx.imageSmoothingEnabled = false;
   ctx.clearRect(0, 0, canvas.width, canvas.height);
   ctx.drawImage(state.mapImage, 0, 0, canvas.width, canvas.height);
+  const main = canvas === $("map-canvas");
+  if (main) state.labelBoxes = [];
   if (result) {
     const cost = state.costImages[result.id];
     if (cost && $("show-cost").checked) ctx.drawImage(cost, 0, 0, canvas.width, canvas.height);
@@ -215,6 +346,9 @@ function drawScene(canvas, result) {
       ctx.fillStyle = NODE_COLOR;
       for (const [x, y] of result.roadmap.nodes) ctx.fillRect(x * sx - 1, y * sy - 1, 2, 2);
     }
+  }
+  drawRegions(canvas, ctx, sx, sy, main);
+  if (result) {
     const path = result.path.pixels;
     if (path.length > 1 && $("show-path").checked) {
       ctx.strokeStyle = PATH_COLOR;
@@ -251,6 +385,8 @@ function redraw() {
 function onCanvasClick(ev) {
   if (!state.map) return;
   const canvas = $("map-canvas"), rect = canvas.getBoundingClientRect();
+  const place = $("show-regions").checked ? placeAt(canvas, ev) : null;
+  if (place) { insertPlace(place); return; }
   const x = (ev.clientX - rect.left) * state.map.width / rect.width;
   const y = (ev.clientY - rect.top) * state.map.height / rect.height;
   const cell = [Math.floor(x) + 0.5, Math.floor(y) + 0.5];
@@ -290,6 +426,7 @@ async function plan(force) {
     model: $("model-select").value, seed: Number($("seed").value || 0), force: Boolean(force),
     nodes: nodes ? Number(nodes) : null,
   };
+  if (state.regions) body.regions = state.regions.id;
   if (texts.length === 1 && !$("compare-mode").checked) body.instruction = texts[0];
   else body.instructions = texts;
   state.request = body;
@@ -427,7 +564,9 @@ async function init() {
     $("instruction-label").textContent = e.target.checked ? "Instructions (one per line)" : "Instruction";
     $("instruction").rows = e.target.checked ? 5 : 3;
   });
-  for (const id of ["show-cost", "show-roadmap", "show-path"]) $(id).addEventListener("change", redraw);
+  for (const id of ["show-cost", "show-roadmap", "show-path", "show-regions"]) $(id).addEventListener("change", redraw);
+  $("regions-select").addEventListener("change", (e) => selectRegions(e.target.value));
+  $("regions-upload").addEventListener("submit", uploadRegions);
   try {
     const health = await api("/api/health");
     $("server-info").textContent = `igprm ${health.version} · upload ≤ ${(health.limits.max_upload_bytes / 1048576).toFixed(0)} MiB · map ≤ ${health.limits.max_map_pixels.toLocaleString()} px · timeout ${health.limits.timeout_s} s`;
