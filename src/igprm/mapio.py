@@ -46,7 +46,9 @@ import logging
 import math
 import os
 import re
+import reprlib
 import struct
+import tokenize
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
@@ -137,10 +139,14 @@ def _number(value: Any, key: str, where: Path) -> float:
     return out
 
 
-def _short(value: Any, limit: int = 60) -> str:
-    """``repr(value)`` cut to ``limit`` characters for messages."""
-    text = repr(value)
-    return text if len(text) <= limit else text[:limit - 3] + "..."
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxdict, _REPR.maxstring, _REPR.maxother = 2, 4, 4, 40, 40
+
+
+def _short(value: Any) -> str:
+    """A bounded ``repr`` of a YAML value for messages (a value built from YAML aliases can
+    stand for billions of elements: plain ``repr`` would expand them all)."""
+    return _REPR.repr(value)
 
 
 def _negate(value: Any, where: Path) -> bool:
@@ -177,6 +183,22 @@ def _check_thresholds(occ: float, free: float, mode: str, where: Path) -> None:
         raise MapError(f"{where}: scale mode needs free_thresh < occupied_thresh, both are {occ:g}")
 
 
+def safe_load_yaml(text: str) -> Any:
+    """``yaml.safe_load`` with libyaml's C parser when PyYAML has it (the pure-Python one
+    takes seconds on a few kilobytes of deeply nested brackets before failing).
+
+    Raises:
+        yaml.YAMLError: malformed YAML, also for nesting too deep for either parser.
+    """
+    try:
+        return yaml.load(text, Loader=_YAML_LOADER)  # noqa: S506 (a safe loader)
+    except RecursionError:
+        raise yaml.YAMLError("nested too deeply") from None
+
+
+_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
 def read_map_yaml(path: PathLike, *, strict: bool = True) -> MapMetadata:
     """Read and check a map_server YAML file as Nav2's ``loadMapYaml`` does.
 
@@ -201,13 +223,11 @@ def read_map_yaml(path: PathLike, *, strict: bool = True) -> MapMetadata:
     where = Path(path)
     _check_file(where, "map YAML")
     try:
-        doc = yaml.safe_load(where.read_text(encoding="utf-8"))
+        doc = safe_load_yaml(where.read_text(encoding="utf-8"))
     except UnicodeDecodeError as exc:
         raise MapError(f"{where}: not a text YAML file ({exc.reason})") from exc
     except yaml.YAMLError as exc:
         raise MapError(f"{where}: malformed YAML: {_first_line(exc)}") from exc
-    except RecursionError as exc:  # deeply nested flow collections
-        raise MapError(f"{where}: malformed YAML: nested too deeply") from exc
     except OSError as exc:
         raise MapError(f"{where}: cannot read map YAML: {exc.strerror or exc}") from exc
     if not isinstance(doc, dict):
@@ -220,7 +240,7 @@ def read_map_yaml(path: PathLike, *, strict: bool = True) -> MapMetadata:
 
     image = doc["image"]
     if not isinstance(image, str) or not image.strip():
-        raise MapError(f"{where}: 'image' must be a non-empty file name, got {image!r}")
+        raise MapError(f"{where}: 'image' must be a non-empty file name, got {_short(image)}")
     image_path = Path(image)
     if not image_path.is_absolute():
         image_path = where.parent / image_path
@@ -315,7 +335,7 @@ def _pil_to_array(im: Image.Image, where: Path) -> np.ndarray:
 #: tables, broken headers): each becomes a MapError / CostMapError.
 DECODE_ERRORS: tuple[type[BaseException], ...] = (
     OSError, SyntaxError, ValueError, EOFError, struct.error, IndexError, KeyError, TypeError,
-    ArithmeticError, MemoryError, RecursionError)
+    ArithmeticError, MemoryError, RecursionError, tokenize.TokenError)
 
 
 def open_image(path: Path, what: str, error: type[IgprmError] = MapError,

@@ -23,6 +23,7 @@ import logging
 import os
 import time
 import zipfile
+import zlib
 from pathlib import Path
 from typing import Any
 
@@ -83,12 +84,14 @@ def save_map_roadmap(prepared: Any, path: PathLike) -> Path:
 
 
 def _read(path: Path) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    from igprm.mapio import DECODE_ERRORS
+
     if not path.exists():
         raise ParameterError(f"roadmap file not found: {path}")
     try:
         with np.load(path, allow_pickle=False) as data:
             arrays = {k: data[k] for k in data.files}
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+    except (*DECODE_ERRORS, zipfile.BadZipFile, zlib.error, NotImplementedError) as exc:  # damaged zip/deflate/headers
         raise ParameterError(f"{path}: not a readable roadmap .npz file ({exc})") from exc
     if "meta" not in arrays:
         raise ParameterError(f"{path}: not an igprm roadmap file (no 'meta' entry)")
@@ -144,7 +147,13 @@ def load_map_roadmap(path: PathLike, *, map: Any = None) -> Any:
         cost = arrays.get("cost")
         working_shape = rs.working_shape(grid.shape)
         working = resample_grid(grid, rs)
-        roadmap = Roadmap(arrays["points"], arrays["edges"], arrays["weights"], working.occupancy, cost, meta["policy"], meta["k"], meta["radius"],
+        k, radius = meta["k"], meta["radius"]
+        if k is not None and (isinstance(k, bool) or not isinstance(k, int) or k < 1):
+            raise ValueError(f"'k' must be a positive integer or null, got {k!r}")
+        if radius is not None and (isinstance(radius, bool) or not isinstance(radius, (int, float))
+                                   or not radius > 0 or radius == float("inf")):
+            raise ValueError(f"'radius' must be a positive number or null, got {radius!r}")
+        roadmap = Roadmap(arrays["points"], arrays["edges"], arrays["weights"], working.occupancy, cost, meta["policy"], k, radius,
                           float(meta["floor"]), float(meta["step"]), float(meta.get("build_ms", 0.0)))
         if roadmap.occupancy.shape != working_shape:
             raise ValueError("working map shape mismatch")
@@ -156,8 +165,8 @@ def load_map_roadmap(path: PathLike, *, map: Any = None) -> Any:
                               timings={}, working=working)
     except MapError:
         raise
-    except (KeyError, TypeError, ValueError) as exc:
-        raise ParameterError(f"{src}: damaged roadmap file: {exc}") from exc
+    except (KeyError, TypeError, ValueError, IndexError, ArithmeticError) as exc:
+        raise ParameterError(f"{src}: damaged roadmap file: {type(exc).__name__}: {exc}") from exc
     if map is not None:
         other, _, label = load_planning_map(map)
         other_hash = map_hash(other)
