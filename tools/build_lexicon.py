@@ -21,7 +21,9 @@ What it does:
    nouns and robot names are not expanded (their WordNet senses are mostly noise);
 4. writes ``lexicon.json`` (``{"words": {word: [field, value, weight, source]}}``) and
    ``known_words.txt.gz``, every single-word WordNet lemma plus function words (the typo
-   guard: a token that is an English word is never "corrected").
+   guard: a token that is an English word is never "corrected"), and ``verbs.txt.gz``, the
+   words whose most frequent WordNet sense is a verb (a clause that starts with one is an
+   instruction).
 """
 
 from __future__ import annotations
@@ -39,11 +41,16 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "src" / "igprm" / "reading" / "data" / "lexicon.json"
 KNOWN_OUT = OUT.with_name("known_words.txt.gz")
+VERBS_OUT = OUT.with_name("verbs.txt.gz")
 WORDNET_DIR = Path("/usr/share/wordnet")
 MAX_SENSES = 2
 #: Weight of a seed word and of a WordNet-expanded word (the reader's evidence strength);
 #: robot verbs ("roll", "walk") only hint at the platform, so they weigh less than its names.
 SEED_WEIGHT, WORDNET_WEIGHT, ROBOT_VERB_WEIGHT = 1.0, 0.8, 0.5
+#: Things and people on board that only suggest care (a "passenger" may be in a rush).
+SITUATIONAL = frozenset("passenger patient glass eggs cake soup coffee tea vase porcelain china "
+                        "crockery".split())
+SITUATIONAL_WEIGHT = 0.6
 
 # field, value, part of speech ("a" adjective, "r" adverb, "v" verb, "n" noun) -> seed words
 SEEDS: dict[tuple[str, str, str], tuple[str, ...]] = {
@@ -51,18 +58,17 @@ SEEDS: dict[tuple[str, str, str], tuple[str, ...]] = {
                                "large", "big", "airy", "expansive", "capacious", "commodious",
                                "vast", "huge", "sizable", "sizeable", "open", "uncluttered",
                                "unobstructed", "unconfined", "bulky", "visible"),
-    ("passage", "wide", "n"): ("clearance", "berth", "expanse", "boulevard",
+    ("passage", "wide", "n"): ("berth", "expanse", "boulevard",
                                "avenue", "thoroughfare", "highway", "motorway"),
     ("passage", "wide", "v"): ("widen", "broaden"),
     ("passage", "narrow", "a"): ("narrow", "tight", "cramped", "snug", "compact", "constricted",
-                                 "skinny", "slim", "slender", "thin", "small", "tiny", "confined",
+                                 "skinny", "slim", "slender", "thin", "small", "tiny", "little", "confined",
                                  "pinched", "poky", "restricted", "minuscule", "teeny",
                                  "incommodious", "wee", "petite",
                                  "discreet", "inconspicuous", "stealthy", "hidden", "unnoticed",
                                  "unseen", "invisible", "secluded", "quiet"),
     ("passage", "narrow", "n"): ("slit", "crack", "crevice", "sliver", "keyhole", "chink",
-                                 "bottleneck", "squeeze", "alley", "alleyway", "stealth",
-                                 "cranny", "nook", "slot"),
+                                 "bottleneck", "squeeze", "stealth", "cranny", "nook"),
     ("passage", "narrow", "v"): ("squeeze", "squish", "wriggle", "sneak", "slink", "tiptoe",
                                  "hide", "thread", "narrow", "constrict"),
     ("pace", "rapid", "a"): ("fast", "quick", "rapid", "speedy", "swift", "brisk", "hasty",
@@ -219,7 +225,7 @@ def main() -> None:
     for (field, value, pos), seeds in SEEDS.items():
         weight = ROBOT_VERB_WEIGHT if (field, pos) == ("robot", "v") else SEED_WEIGHT
         for seed in seeds:
-            add(seed, field, value, weight, "seed")
+            add(seed, field, value, SITUATIONAL_WEIGHT if seed in SITUATIONAL else weight, "seed")
     for (field, value, pos), seeds in SEEDS.items():
         if field == "robot" or pos == "n":
             continue  # robot names and nouns are listed by hand: their WordNet senses are noise
@@ -252,6 +258,9 @@ def main() -> None:
                    encoding="utf-8")
     with gzip.GzipFile(KNOWN_OUT, "wb", mtime=0) as fh:  # mtime 0: the same bytes every build
         fh.write(("\n".join(known) + "\n").encode("utf-8"))
+    verbs = sorted(w for w in known if (first := wn.synsets(w)) and first[0].pos() == "v")
+    with gzip.GzipFile(VERBS_OUT, "wb", mtime=0) as fh:
+        fh.write(("\n".join(verbs) + "\n").encode("utf-8"))
     shutil.rmtree(data_dir)
     by_source = {"seed": 0, "wordnet": 0}
     for entry in words.values():

@@ -34,6 +34,9 @@ def _f(field: str, value: str, weight: float = 1.0) -> Cue:
 
 
 NEG = Cue("neg")
+LOCALNEG = Cue("localneg")
+OBJNEG = Cue("objneg", place="avoid")
+IGNORE = Cue("ignore")
 AVOID = Cue("neg", place="avoid")
 VIA = Cue("skip", place="via")
 POSTNEG = Cue("postneg", place="avoid")
@@ -52,17 +55,21 @@ PHRASES: dict[tuple[str, ...], Cue] = _phrases({
     # negation (forward)
     "not": NEG, "no": NEG, "never": NEG, "without": NEG, "nor": NEG, "neither": NEG,
     "none of": NEG, "nothing": NEG, "no need to": NEG, "no reason to": NEG, "stop": NEG,
-    "quit": NEG, "cease": NEG, "refrain from": NEG, "rather not": NEG, "less": NEG,
-    "hate": NEG, "dislike": NEG, "not too": NEG, "prevent": NEG, "forget": NEG,
-    "forget about": NEG, "ignore": NEG, "disregard": NEG, "under no circumstances": NEG,
-    "at no point": NEG, "no more": NEG, "anything but": CONTRAST,
+    "quit": NEG, "cease": NEG, "refrain from": NEG, "rather not": NEG, "less": LOCALNEG,
+    "hate": NEG, "dislike": NEG, "not too": LOCALNEG, "not so": LOCALNEG, "prevent": NEG,
+    "forget": IGNORE, "forget about": IGNORE, "ignore": IGNORE, "disregard": IGNORE,
+    "under no circumstances": NEG, "at no point": NEG, "no more": NEG, "anything but": CONTRAST,
+    "leave the": NEG, "let the crowd have": NEG, "let people have": NEG, "let others have": NEG,
+    "let them have": NEG, "minimise": LOCALNEG, "minimize": LOCALNEG, "reduce": LOCALNEG,
+    "lessen": LOCALNEG, "fewer": LOCALNEG, "maximise": Cue("more"), "maximize": Cue("more"),
+    "increase": Cue("more"), "more": SKIP,
     # avoid-phrases (negation + place)
     "avoid": AVOID, "skip": AVOID, "shun": AVOID, "dodge": AVOID, "evade": AVOID,
     "eschew": AVOID, "bypass": AVOID, "sidestep": AVOID, "steer clear of": AVOID,
     "stay clear of": AVOID, "keep clear of": AVOID, "clear of": AVOID, "away from": AVOID,
     "far from": AVOID, "far away from": AVOID, "out of": AVOID, "stay off": AVOID,
-    "keep off": AVOID, "steer around": AVOID, "go around": AVOID, "route around": AVOID,
-    "around": AVOID, "keep out of": AVOID, "stay out of": AVOID, "do not enter": AVOID,
+    "keep off": AVOID, "steer around": OBJNEG, "go around": OBJNEG, "route around": OBJNEG,
+    "around": OBJNEG, "round": OBJNEG, "keep out of": AVOID, "stay out of": AVOID, "do not enter": AVOID,
     "keep your distance from": AVOID, "distance from": AVOID, "spare": AVOID,
     "wide berth to": AVOID,
     # after what they govern
@@ -70,13 +77,26 @@ PHRASES: dict[tuple[str, ...], Cue] = _phrases({
     "prohibited": POSTNEG, "banned": POSTNEG, "taboo": POSTNEG, "not allowed": POSTNEG,
     "not permitted": POSTNEG, "not an option": POSTNEG, "a no": POSTNEG, "closed": POSTNEG,
     "not welcome": POSTNEG, "a bad idea": POSTNEG, "are out": POSTNEG, "is out": POSTNEG,
-    "not for you": POSTNEG, "not ok": POSTNEG, "not okay": POSTNEG,
+    "not for you": POSTNEG, "not ok": POSTNEG, "not okay": POSTNEG, "is busy": POSTNEG,
+    "are busy": POSTNEG, "reserved": POSTNEG, "are crowded": POSTNEG, "is crowded": POSTNEG,
+    "are packed": POSTNEG, "is packed": POSTNEG, "is for people": POSTNEG,
+    "are for people": POSTNEG, "is for pedestrians": POSTNEG, "are for pedestrians": POSTNEG,
+    "for pedestrians": POSTNEG, "belong to people": POSTNEG, "are full of people": POSTNEG,
+    "is full of people": POSTNEG, "is full of": POSTNEG, "are full of": POSTNEG,
+    "is a hazard": Cue("field", "pace", "careful", 1.0),
     # dismissal: what follows does not matter
     "never mind": DISMISS, "no matter": DISMISS, "regardless of": DISMISS,
     "irrespective of": DISMISS, "do not care about": DISMISS, "does not matter": DISMISS,
     "do not matter": DISMISS, "not matter": DISMISS, "not important": DISMISS,
     "do not worry about": DISMISS, "not worry about": DISMISS, "no worries about": DISMISS,
-    "whatever": DISMISS, "irrelevant": DISMISS, "any": Cue("quant"), "every": Cue("quant"),
+    "whatever": DISMISS, "irrelevant": DISMISS, "who cares": DISMISS, "nobody cares": DISMISS,
+    "no one cares": DISMISS, "care about": SKIP, "cares about": SKIP, "care for": SKIP, "do not bother": DISMISS,
+    "no need to bother": DISMISS, "do not fuss over": DISMISS, "do not fuss about": DISMISS,
+    "not fuss over": DISMISS, "pay no attention to": DISMISS, "no need to think about": DISMISS,
+    "do not think about": DISMISS, "or no": DISMISS, "do not stress about": DISMISS,
+    "waste time": Cue("dismiss", "pace", "rapid", 0.8), "wasting time": Cue("dismiss", "pace", "rapid", 0.8),
+    "free to": Cue("ok"), "no trouble": Cue("ok"), "no issue": Cue("ok"), "not a problem": Cue("ok"),
+    "no obstacle": Cue("ok"), "harmless": Cue("ok"), "welcome to": Cue("ok"), "any": Cue("quant"), "every": Cue("quant"),
     "all": Cue("quant"), "either": DISMISS, "doesnt matter": DISMISS,
     "fine": Cue("ok"), "ok": Cue("ok"), "okay": Cue("ok"), "no problem": Cue("ok"),
     "allowed": Cue("ok"), "acceptable": Cue("ok"),
@@ -100,6 +120,14 @@ PHRASES: dict[tuple[str, ...], Cue] = _phrases({
     "at all": SKIP, "a few": SKIP, "close to": Cue("close"), "hug": Cue("close"),
     "brush": Cue("close"), "skim": Cue("close"), "near": Cue("close"), "next to": Cue("close"),
     "as close as possible to": Cue("close"), "big deal": SKIP, "as well": SKIP,
+    "keep that in mind": SKIP, "keep in mind": SKIP, "bear in mind": SKIP, "in mind": SKIP,
+    "remember that": SKIP, "mind you": SKIP, "full of": SKIP, "out of their way": _f("passage", "narrow"),
+    "floor it": _f("pace", "rapid"),
+    "more clearance": _f("passage", "wide"), "plenty of clearance": _f("passage", "wide"),
+    "keep your distance": _f("passage", "wide"), "time is tight": _f("pace", "rapid"),
+    "time is short": _f("pace", "rapid"), "pick up the pace": _f("pace", "rapid"),
+    "clock is ticking": _f("pace", "rapid"), "beat the clock": _f("pace", "rapid"),
+    "get moving": _f("pace", "rapid"), "get going": _f("pace", "rapid"), "now": _f("pace", "rapid", 0.4),
     # passage phrases
     "elbow room": _f("passage", "wide"), "wide berth": _f("passage", "wide"),
     "plenty of room": _f("passage", "wide"), "lots of room": _f("passage", "wide"),
@@ -169,7 +197,21 @@ HIGH_WORDS = frozenset("high tall big large huge taller higher bigger larger rai
 LOW_WORDS = frozenset("low small little tiny short lower smaller minor shallow".split())
 #: Verbs of crossing a step.
 TRAVERSE_WORDS = frozenset("""cross climb climbing mount scale clamber hop jump step over handle
-tackle take drive roll run walk bound go surmount""".split())
+tackle take drive roll run walk bound go surmount stride straight directly across""".split())
+#: Words that always ask for care, negated or not ("don't spill", "every ledge is a hazard").
+HARM_WORDS = frozenset("""bump bumping jolt jostle spill tip topple wobble shatter hazard danger
+dangerous risk risky damage scratch fragile breakable hurt injure jar""".split())
+#: Second meanings of lexicon words: a galloping robot is legged and in a hurry.
+ALSO: dict[str, tuple[str, str, float]] = {
+    "gallop": ("pace", "rapid", 0.6), "scamper": ("pace", "rapid", 0.6),
+    "scurry": ("pace", "rapid", 0.6), "trot": ("pace", "rapid", 0.4),
+    "tiptoe": ("pace", "careful", 0.6), "creep": ("passage", "narrow", 0.0),
+}
+#: Nouns of a passage's width ("maximise the width") and of a route's length ("minimise the distance").
+WIDTH_NOUNS = frozenset("width widths size sizes breadth".split())
+LENGTH_NOUNS = frozenset("distance length time travel detour detours metres meters".split())
+#: Question words after which a negated or dismissed clause says "any will do".
+QUESTION_WORDS = frozenset("which how whether what".split())
 #: Walls and obstacles: kept away from -> wide passages; hugged -> narrow ones.
 WALL_WORDS = frozenset("wall walls obstacle obstacles edge edges sides side".split())
 #: Nouns that name parts of the route, not places.
@@ -194,4 +236,14 @@ COPULAS = frozenset("is are was were be being am".split())
 CLAUSE_STARTS = frozenset("""take use go keep stay pick choose prefer head move drive walk be make
 get follow pass avoid skip do dont never please you it we i they let try aim stick hug squeeze
 slip thread cross climb roll run hurry rush send bring carry steer route travel navigate go
-plan find stop look watch mind treat ease""".split())
+plan find stop look watch mind treat ease leave head cruise zip favour favor opt stride
+choose ignore forget disregard""".split())
+#: Clause-initial words that make a clause an instruction besides any verb (its evidence
+#: weighs more); pronouns and auxiliaries never do.
+IMPERATIVES = CLAUSE_STARTS - frozenset("you it we i they please do dont never".split())
+NOT_IMPERATIVE = frozenset("you it we i they is are was were be do does did can could would should "
+                           "will may might must have has had need needs".split())
+#: Words skipped when looking for a clause's first verb.
+LEAD_WORDS = frozenset("please just always only now so then and hey robot ok okay alright".split())
+#: Evidence weight multiplier of an instruction clause.
+IMPERATIVE_BOOST = 1.5

@@ -64,6 +64,23 @@ def known_words() -> frozenset[str]:
                            f"tools/build_lexicon.py") from None
 
 
+@lru_cache(maxsize=1)
+def verbs() -> frozenset[str]:
+    """Words whose most frequent WordNet sense is a verb (read once)."""
+    try:
+        with gzip.open(_data("verbs.txt.gz"), "rt", encoding="utf-8") as fh:  # type: ignore[arg-type]
+            return frozenset(line.strip() for line in fh if line.strip())
+    except (OSError, ValueError) as exc:
+        raise LexiconError(f"reading verb list unreadable ({exc}); rebuild it with "
+                           f"tools/build_lexicon.py") from None
+
+
+def is_verb(word: str) -> bool:
+    """Whether ``word`` (or a base form of it) is mostly a verb."""
+    known = verbs()
+    return any(s in known for s in stems(word))
+
+
 def stems(word: str) -> list[str]:
     """Candidate base forms of a lower-case word, the word itself first: plural, -ly, -er,
     -est, -ing, -ed (with doubled consonants and dropped e restored): "tighter" -> [...,
@@ -93,13 +110,13 @@ def is_known(word: str) -> bool:
 
 
 def lookup(word: str) -> tuple[str, Entry] | None:
-    """(matched base form, entry) of the first stem of ``word`` in the lexicon, else None."""
+    """(matched base form, entry) of ``word``: the word itself if it is in the lexicon, else
+    its longest base form that is ("cares" -> "care", not "car"); None if none is."""
     lex = lexicon()
-    for s in stems(word):
-        entry = lex.get(s)
-        if entry is not None:
-            return s, entry
-    return None
+    if word in lex:
+        return word, lex[word]
+    found = sorted((s for s in stems(word)[1:] if s in lex), key=len, reverse=True)
+    return (found[0], lex[found[0]]) if found else None
 
 
 class Corrector:

@@ -28,7 +28,7 @@ from igprm.embed.base import check_instruction
 from igprm.errors import InstructionError
 from igprm.reading import grammar as g
 from igprm.reading.fields import FIELD_VALUES, FIELDS
-from igprm.reading.lexicon import TYPO_FACTOR, Entry, lookup
+from igprm.reading.lexicon import TYPO_FACTOR, Entry, is_verb, lookup
 from igprm.reading.places import MAX_NAME_WORDS, PlaceTable, match_at, place_table
 from igprm.reading.tokens import PUNCT, Token, tokenize
 
@@ -145,7 +145,7 @@ def _items(tokens: list[Token], table: PlaceTable | None) -> list[_Item]:
                     out.append(_Item("cue", i, i + n, " ".join(key), cue=cue))
                 break
         else:
-            found = lookup(tok.norm)
+            found = None if tok.norm in g.STRUCTURE_WORDS else lookup(tok.norm)
             if found is not None:
                 out.append(_Item("field", i, i + 1, tok.norm, entry=found[1],
                                  corrected=tok.corrected))
@@ -162,6 +162,18 @@ def _starts_clause(item: _Item | None) -> bool:
     if item.kind == "cue" and item.cue is not None and item.cue.kind in ("neg", "dismiss"):
         return True
     return item.norm.split()[0] in g.CLAUSE_STARTS
+
+
+def _contrasts(before: list[_Item], after: list[_Item]) -> bool:
+    """Whether "over"/"than" sets two values of one field against each other ("the little
+    doorways over the more open ones")."""
+    said = {c.entry.field for c in before if c.kind == "field" and c.entry is not None}
+    for item in after:
+        if item.kind == "field" and item.entry is not None:
+            return item.entry.field in said & {"passage", "pace"}
+        if item.norm not in g.DETERMINERS and item.norm not in ("more", "less", "much"):
+            return False
+    return False
 
 
 def _clauses(items: list[_Item]) -> list[tuple[list[_Item], bool]]:
@@ -197,8 +209,10 @@ def _clauses(items: list[_Item]) -> list[tuple[list[_Item], bool]]:
         if item.norm in ("and", "or", "and then", "plus") and _starts_clause(nxt):
             close()
             continue
-        if item.norm in ("over", "than") and any(
-                c.kind == "field" and c.entry and c.entry.field in ("passage", "pace") for c in current):
+        if item.norm in ("by", "using") and nxt is not None and nxt.norm.endswith("ing"):
+            close()  # "keep your distance from the walls by crossing at the widest points"
+            continue
+        if item.norm in ("over", "than", "beats", "beat", "trumps") and _contrasts(current, items[k + 1:k + 4]):
             close(True)
             negated = True
             continue
@@ -227,113 +241,168 @@ class _ClauseReader:
         return f"{self.span(first)} \u2026 {self.span(last)}"
 
     def is_step(self, item: _Item) -> bool:
-        return item.norm in g.STEP_WORDS or (self.has_steps and item.norm in ("ones", "stuff", "one"))
+        return item.norm in g.STEP_WORDS or (
+            self.has_steps and item.norm in ("ones", "stuff", "one", "them", "it", "those", "these"))
 
     def read(self, items: list[_Item], negated: bool, index: int, last_passage: str | None
-             ) -> tuple[list[_Vote], list[_PlaceHit], list[str]]:
+             ) -> tuple[list[_Vote], list[_PlaceHit], list[str], str | None]:
+        """(votes, place hits, place spans) of one clause; ``negated``: the clause follows a
+        contrast ("rather than ..."); ``last_passage``: the latest passage value of the
+        earlier clauses as said, before any negation (what a pronoun may stand for); the
+        fourth result is this clause's latest such mention."""
+        mentioned: str | None = None
         votes: list[_Vote] = []
+        step_votes: list[_Vote] = []
         places: list[_PlaceHit] = []
         spans: list[str] = []
-        parity = 1 if negated else 0
+        boost = g.IMPERATIVE_BOOST if _imperative(items) else 1.0
+        parity = 1 if negated else 0      # forward negations so far
+        objparity = 0                     # "around": negates steps, walls, places only
+        local = 0                         # "less", "minimise": the next field word only
         negators: list[_Item] = []
-        dismissed = False
-        place_cue: tuple[str, int] | None = None
-        quant = traverse = close = False
-        ok = any(it.kind == "cue" and it.cue and it.cue.kind == "ok" for it in items)
-        pending: list[tuple[int, str, str, float, str, bool]] = []  # item idx, field, value, w, span, robot
-        post = [k for k, it in enumerate(items) if it.kind == "cue" and it.cue and it.cue.kind == "postneg"]
-        copular = [k for k, it in enumerate(items) if k > 0 and it.kind == "cue" and it.cue
+        last_kind = ""                    # kind of the latest negation ("neg", "avoid", ...)
+        dismissed = ignored = traverse = close = False
+        scale = 0                         # +1 after "maximise", -1 after "minimise"
+        ok = any(it.kind == "cue" and it.cue is not None and it.cue.kind == "ok" for it in items)
+        post = [k for k, it in enumerate(items) if it.kind == "cue" and it.cue is not None
+                and it.cue.kind == "postneg"]
+        copular = [k for k, it in enumerate(items) if k > 0 and it.kind == "cue" and it.cue is not None
                    and it.cue.kind == "neg" and items[k - 1].norm in g.COPULAS]
         flip_before = max(post + copular) if post or copular else -1
 
-        def polarity(k: int, extra: int = 0) -> int:
-            return (parity + extra + (1 if k < flip_before else 0)) % 2
+        def flipped(k: int, objects: bool = False) -> bool:
+            total = parity + (objparity if objects else 0) + (1 if k < flip_before else 0)
+            return total % 2 == 1
 
-        def neg_span(item: _Item) -> str:
-            if negators and parity % 2 == 1:
+        def neg_span(k: int) -> str:
+            item = items[k]
+            if negators and (parity + objparity) % 2 == 1:
                 return self.join(negators[-1], item)
-            if flip_before > items.index(item):
+            if k < flip_before:
                 return self.join(item, items[flip_before])
             return self.span(item)
 
         for k, item in enumerate(items):
             cue = item.cue
+            nxt = items[k + 1: k + 3]
             if item.kind == "cue" and cue is not None:
-                if cue.kind == "neg":
-                    if cue.place:
-                        place_cue = ("avoid" if parity % 2 == 0 else "via", k)
+                if cue.kind in ("neg", "ignore"):
                     parity += 1
                     negators.append(item)
+                    last_kind = "avoid" if cue.place else cue.kind
+                    ignored = ignored or cue.kind == "ignore"
+                    if any(n.norm in g.QUESTION_WORDS for n in nxt):
+                        dismissed = True
+                elif cue.kind == "objneg":
+                    objparity += 1
+                    negators.append(item)
+                    last_kind = "avoid"
+                elif cue.kind == "localneg":
+                    local = 1
+                    scale = -1
+                    negators.append(item)
+                elif cue.kind == "more":
+                    scale = 1
                 elif cue.kind == "dismiss":
                     dismissed = True
-                elif cue.kind == "quant":
-                    quant = True
+                    if cue.field:
+                        votes.append(_Vote(cue.field, cue.value or "", cue.weight * boost,
+                                           self.span(item), index))
                 elif cue.kind == "close":
                     close = True
-                elif cue.place == "via":
-                    place_cue = ("via" if parity % 2 == 0 else "avoid", k)
                 if item.norm in g.TRAVERSE_WORDS:
                     traverse = True
                 continue
-            if item.norm in g.TRAVERSE_WORDS or item.norm.split()[0] in g.TRAVERSE_WORDS:
+            if item.norm in g.QUESTION_WORDS and parity + objparity > 0:
+                dismissed = True
+            if item.norm.split()[0] in g.TRAVERSE_WORDS:
                 traverse = True
             if item.kind == "place":
-                kind = self._place_kind(place_cue, k, post)
                 spans.append(self.span(item))
+                kind = self._place_kind(items, k, post)
                 if kind is not None:
                     places.append(_PlaceHit(kind, item.place or "", self.span(item), True))
                 continue
-            nxt = items[k + 1: k + 3]
             if item.kind == "field" and item.entry is not None:
                 entry = item.entry
-                weight = entry.weight * (TYPO_FACTOR if item.corrected else 1.0)
+                weight = entry.weight * (TYPO_FACTOR if item.corrected else 1.0) * boost
+                also = g.ALSO.get(item.norm)
+                if also is not None and also[2] > 0:
+                    votes.append(_Vote(also[0], also[1], also[2] * boost, self.span(item), index))
+                if entry.field == "robot":
+                    votes.append(self._robot(items, k, entry, weight, index))
+                    continue
                 if entry.field == "passage" and any(self.is_step(n) for n in nxt):
                     continue  # a step's size, not a passage width
-                if entry.field == "robot":
-                    direct = k > 0 and items[k - 1].kind == "cue" and items[k - 1].cue is not None \
-                        and items[k - 1].cue.kind == "neg"
-                    if k > 1 and items[k - 1].norm in g.DETERMINERS and items[k - 2].kind == "cue" \
-                            and items[k - 2].cue is not None and items[k - 2].cue.kind == "neg":
-                        direct = True
-                    value = _OPPOSITE[entry.value] if direct else entry.value
-                    votes.append(_Vote("robot", value, weight,
-                                       self.join(items[k - 1], item) if direct else self.span(item), index))
+                if entry.field == "passage" and any(n.norm in g.LENGTH_NOUNS for n in nxt):
+                    if entry.value == "narrow":  # "the smallest total length"
+                        votes.append(_Vote("pace", "rapid", weight, self.span(item), index))
                     continue
-                if dismissed:
+                if item.norm in g.HARM_WORDS:
+                    votes.append(_Vote("pace", "careful", weight, self.span(item), index))
                     continue
-                value = entry.value if polarity(k) == 0 else _OPPOSITE[entry.value]
-                votes.append(_Vote(entry.field, value, weight, neg_span(item), index))
+                if dismissed or (ignored and entry.field == "pace"):
+                    local = 0
+                    continue
+                flip = flipped(k) != (local == 1)
+                local = 0
+                if entry.field == "passage":
+                    mentioned = entry.value
+                value = _OPPOSITE[entry.value] if flip else entry.value
+                votes.append(_Vote(entry.field, value, weight, neg_span(k), index))
                 continue
             if self.is_step(item):
                 prev = [items[j].norm for j in range(max(0, k - 2), k)]
-                low = any(p in g.LOW_WORDS or (lookup(p) or ("", None))[1] is not None
-                          and lookup(p)[1].field == "passage" and lookup(p)[1].value == "narrow"
-                          for p in prev)
-                neg = polarity(k) == 1 and not dismissed
-                if neg:
-                    votes.append(_Vote("pace", "careful", RULE_WEIGHT, neg_span(item), index))
-                elif dismissed or ((ok or traverse or quant) and not low):
-                    votes.append(_Vote("pace", "rapid", RULE_WEIGHT, self.span(item), index))
+                low = any(p in g.LOW_WORDS or _is_value(p, "passage", "narrow") for p in prev)
+                if dismissed or ignored:
+                    step_votes.append(_Vote("pace", "rapid", RULE_WEIGHT * boost, self.span(item), index))
+                elif flipped(k, objects=True):
+                    step_votes.append(_Vote("pace", "careful", RULE_WEIGHT * boost, neg_span(k), index))
+                elif (parity + objparity >= 2 or ok or traverse) and not low:
+                    step_votes.append(_Vote("pace", "rapid", RULE_WEIGHT * boost, self.span(item), index))
                 continue
             if item.norm in g.WALL_WORDS:
-                if polarity(k) == 1 and not dismissed:
-                    votes.append(_Vote("passage", "wide", RULE_WEIGHT, neg_span(item), index))
+                if flipped(k, objects=True) and last_kind == "avoid" and not dismissed:
+                    votes.append(_Vote("passage", "wide", RULE_WEIGHT * boost, neg_span(k), index))
                 elif close:
-                    votes.append(_Vote("passage", "narrow", RULE_WEIGHT, self.span(item), index))
+                    votes.append(_Vote("passage", "narrow", RULE_WEIGHT * boost, self.span(item), index))
                 continue
-            if item.norm in g.PRONOUNS and polarity(k) == 1 and last_passage and not dismissed \
+            if item.norm in g.WIDTH_NOUNS and scale and not dismissed:
+                votes.append(_Vote("passage", "wide" if scale > 0 else "narrow", RULE_WEIGHT * boost,
+                                   self.join(negators[-1], item) if negators else self.span(item), index))
+                continue
+            if item.norm in g.LENGTH_NOUNS and scale < 0:
+                votes.append(_Vote("pace", "rapid", RULE_WEIGHT * boost, self.span(item), index))
+                continue
+            if item.norm in g.PRONOUNS and flipped(k, objects=True) and last_passage and not dismissed \
                     and not any(v.field == "passage" for v in votes):
-                votes.append(_Vote("passage", _OPPOSITE[last_passage], PRONOUN_WEIGHT,
-                                   neg_span(item), index))
+                votes.append(_Vote("passage", _OPPOSITE[last_passage], PRONOUN_WEIGHT * boost,
+                                   neg_span(k), index))
+        if not any(v.field == "pace" for v in votes):
+            votes += step_votes  # steps speak for the pace only when no pace word does
         for hit in self._place_spans(items, place_cue_list(items), post):
             places.append(hit)
             spans.append(hit.span)
-        return votes, places, spans
+        return votes, places, spans, mentioned
 
-    def _place_kind(self, place_cue: tuple[str, int] | None, k: int, post: list[int]) -> str | None:
+    def _robot(self, items: list[_Item], k: int, entry: Entry, weight: float, index: int) -> _Vote:
+        """A robot vote, flipped only by a negation right before it ("no wheels")."""
+        j = k - 1
+        while j >= 0 and items[j].norm in g.DETERMINERS:
+            j -= 1
+        direct = j >= 0 and j >= k - 2 and items[j].kind == "cue" and items[j].cue is not None \
+            and items[j].cue.kind == "neg" and not items[j].cue.place
+        value = _OPPOSITE[entry.value] if direct else entry.value
+        span = self.join(items[j], items[k]) if direct else self.span(items[k])
+        return _Vote("robot", value, weight, span, index)
+
+    def _place_kind(self, items: list[_Item], k: int, post: list[int]) -> str | None:
+        """"avoid", "via" or None for a known place at item ``k``: the latest place cue before
+        it, or a post-posed avoid cue after it."""
         if any(p > k for p in post):
             return "avoid"
-        return place_cue[0] if place_cue is not None else None
+        before = [kind for j, kind in place_cue_list(items) if j < k]
+        return before[-1] if before else None
 
     def _place_spans(self, items: list[_Item], cues: list[tuple[int, str]], post: list[int]
                      ) -> list[_PlaceHit]:
@@ -379,6 +448,24 @@ class _ClauseReader:
         return out
 
 
+def _imperative(items: list[_Item]) -> bool:
+    """Whether a clause is an instruction: its first word (after "please", "just", ...) is
+    a verb of :data:`~igprm.reading.grammar.IMPERATIVES`."""
+    for item in items:
+        first = item.norm.split()[0]
+        if first in g.LEAD_WORDS:
+            continue
+        if first in g.NOT_IMPERATIVE:
+            return False
+        return first in g.IMPERATIVES or (item.kind in ("word", "field") and is_verb(first))
+    return False
+
+
+def _is_value(word: str, field: str, value: str) -> bool:
+    found = lookup(word)
+    return found is not None and (found[1].field, found[1].value) == (field, value)
+
+
 def place_cue_list(items: list[_Item]) -> list[tuple[int, str]]:
     """(item index, "avoid" | "via") of each place cue of a clause, negation applied."""
     out = []
@@ -387,7 +474,7 @@ def place_cue_list(items: list[_Item]) -> list[tuple[int, str]]:
         cue = item.cue
         if item.kind != "cue" or cue is None:
             continue
-        if cue.kind == "neg":
+        if cue.kind in ("neg", "objneg", "ignore"):
             if cue.place:
                 out.append((k, "avoid" if parity % 2 == 0 else "via"))
             parity += 1
@@ -462,13 +549,11 @@ def _read(text: str, table: PlaceTable | None) -> Reading:
     spans: list[str] = []
     last_passage: str | None = None
     for index, (clause, negated) in enumerate(_clauses(items)):
-        v, h, s = reader.read(clause, negated, index, last_passage)
+        v, h, s, mentioned = reader.read(clause, negated, index, last_passage)
         votes += v
         hits += h
         spans += s
-        for vote in v:
-            if vote.field == "passage":
-                last_passage = vote.value
+        last_passage = mentioned or last_passage
     values, confidence, evidence, ambiguous = _decide(votes)
     avoid: list[str] = []
     via: list[str] = []

@@ -87,6 +87,8 @@ def tokenize(text: str) -> list[Token]:
             out += [Token(head, raw, start, end), Token(tail, raw, start, end)]
             continue
         fixed = None
+        if re.search(r"([a-z])\1\1", word):  # "wiiide", "sooo": stretched letters
+            word = _unstretch(word)
         if word.isalpha() and not _plain(word):
             fixed = fix.correct(word)
         if fixed is not None and fixed in _BARE:
@@ -95,6 +97,16 @@ def tokenize(text: str) -> list[Token]:
             continue
         out.append(Token(fixed or word, raw, start, end, fixed is not None))
     return out
+
+
+def _unstretch(word: str) -> str:
+    """``word`` with letters repeated three times or more cut to one, or to two when that
+    makes a known word ("wiiide" -> "wide", "sooo" -> "so", "gooood" -> "good")."""
+    from igprm.reading.lexicon import is_known
+
+    one = re.sub(r"([a-z])\1{2,}", r"\1", word)
+    two = re.sub(r"([a-z])\1{2,}", r"\1\1", word)
+    return two if is_known(two) and not is_known(one) else one
 
 
 def _plain(word: str) -> bool:
