@@ -69,12 +69,15 @@ def _rounded(points: np.ndarray) -> list[list[float]]:
 
 
 def _label_point(mask: np.ndarray) -> list[float]:
-    """The cell centre (x, y) deepest inside ``mask`` (farthest from its edge)."""
+    """A cell centre (x, y) well inside ``mask``: of the cells at least 80 % as deep as the
+    deepest (distance to the edge), the one nearest the region's centroid."""
     from scipy import ndimage
 
     depth = ndimage.distance_transform_edt(np.pad(mask, 1))[1:-1, 1:-1]
-    r, c = np.unravel_index(int(np.argmax(depth)), depth.shape)
-    return [float(c) + 0.5, float(r) + 0.5]
+    rows, cols = np.nonzero(depth >= 0.8 * depth.max())
+    mr, mc = np.argwhere(mask).mean(axis=0)
+    k = int(np.argmin((rows - mr) ** 2 + (cols - mc) ** 2))
+    return [float(cols[k]) + 0.5, float(rows[k]) + 0.5]
 
 
 def draw_regions(regions: Regions, grid: Grid) -> tuple[dict[str, Any], ...]:
