@@ -443,3 +443,58 @@ def test_any_accepted_polygon_is_simple(points: list[tuple[float, float]]) -> No
     rows, cols = np.indices(grid.shape)
     centres = grid.pixel_to_world(np.column_stack([cols.ravel() + 0.5, rows.ravel() + 0.5]))
     np.testing.assert_array_equal(mask.ravel(), MplPath(ring).contains_points(centres))
+
+
+# ------------------------------------------------------------------ bundled regions files
+BUNDLED = ("willow-full", "avz5floor_plan", "avz")
+
+
+@pytest.mark.parametrize("map_name", BUNDLED)
+def test_bundled_regions_lie_on_free_space_of_their_maps(map_name: str) -> None:
+    from igprm.mapio import bundled_map_path, load_map
+    from igprm.regions import bundled_regions_path
+
+    grid = load_map(bundled_map_path(map_name))
+    path = bundled_regions_path(map_name)
+    assert path is not None and path.parent.name == "regions"
+    regions = load_regions(path, grid)  # checked: on the map, covering cells
+    assert len(regions) >= 5
+    for name, mask in regions.masks(grid).items():
+        free = (mask & ~grid.occupancy).sum() / mask.sum()
+        assert free >= 0.75, f"{map_name}: region {name!r} is only {free:.0%} free space"
+
+
+def test_bundled_regions_are_not_listed_as_maps() -> None:
+    from igprm.mapio import bundled_maps
+    from igprm.regions import bundled_regions_path
+
+    assert not any("regions" in name for name in bundled_maps())
+    assert bundled_regions_path("rilo") is None
+
+
+@pytest.mark.parametrize("corridor", ["south corridor", "west corridor", "north corridor"])
+def test_willow_courtyard_corridors_each_have_a_detour(corridor: str) -> None:
+    """With one of the corridors round the courtyard blocked, the free cells just beyond its
+    two ends are still connected: "avoid the <corridor>" can go round another way. (The
+    east corridor is a spur, open at its north end only.)"""
+    from scipy import ndimage
+
+    from igprm.mapio import bundled_map_path, load_map
+    from igprm.regions import bundled_regions_path
+
+    grid = load_map(bundled_map_path("willow-full"))
+    regions = load_regions(bundled_regions_path("willow-full"), grid)
+    mask = regions.masks(grid)[corridor]
+    free = ~grid.occupancy & ~mask
+    labels, _ = ndimage.label(free)
+    rows, cols = np.nonzero(mask)
+    r_mid, c_mid = int(np.median(rows)), int(np.median(cols))
+    if np.ptp(rows) > np.ptp(cols):  # vertical: the ends are above and below
+        windows = [labels[rows.min() - 6:rows.min(), c_mid - 4:c_mid + 5],
+                   labels[rows.max() + 1:rows.max() + 7, c_mid - 4:c_mid + 5]]
+    else:
+        windows = [labels[r_mid - 4:r_mid + 5, cols.min() - 6:cols.min()],
+                   labels[r_mid - 4:r_mid + 5, cols.max() + 1:cols.max() + 7]]
+    beyond = [set(w[w > 0].tolist()) for w in windows]
+    assert beyond[0] and beyond[1], f"{corridor}: no free cells just beyond an end"
+    assert beyond[0] & beyond[1], f"{corridor}: its two ends are not connected around it"
