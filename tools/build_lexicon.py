@@ -150,7 +150,14 @@ via past around away off out up down is are was were be been being am do does di
 doesnt dont didnt isnt arent wasnt werent wont cant cannot shouldnt wouldnt couldnt mustnt
 you your yours we our us they them their it its this that these those there here he she
 his her my me i what which who whom whose when where why how than then so if as too very
-just only also please pls plz thanks thank ok okay yes yeah hey hi
+just only also please pls plz thanks thank ok okay yes yeah hey hi else anyone anybody
+anything anywhere everyone everybody everything everywhere nobody nothing nowhere someone
+somebody something somewhere whatever whenever wherever whichever whoever whether while
+until unless because since though although whereas yet nor either neither both each every
+all any some many much more most less least few fewer several such own same other another
+am im ive youre theyre were weve thats theres heres whats lets its id youd youll ill itll
+can could would should shall will may might must need ought dare into onto upon within
+without beneath beside besides between beyond toward towards against among amongst per
 """.split()
 
 

@@ -53,7 +53,7 @@ def _phrases(spec: dict[str, Cue]) -> dict[tuple[str, ...], Cue]:
 #: Multi-word and single-word cues (the reader matches the longest first).
 PHRASES: dict[tuple[str, ...], Cue] = _phrases({
     # negation (forward)
-    "not": NEG, "no": NEG, "never": NEG, "without": NEG, "nor": NEG, "neither": NEG,
+    "not": NEG, "no": NEG, "never": NEG, "without": NEG, "nor": CONTRAST, "neither": NEG,
     "none of": NEG, "nothing": NEG, "no need to": NEG, "no reason to": NEG, "stop": NEG,
     "quit": NEG, "cease": NEG, "refrain from": NEG, "rather not": NEG, "less": LOCALNEG,
     "hate": NEG, "dislike": NEG, "not too": LOCALNEG, "not so": LOCALNEG, "prevent": NEG,
@@ -91,7 +91,7 @@ PHRASES: dict[tuple[str, ...], Cue] = _phrases({
     "do not worry about": DISMISS, "not worry about": DISMISS, "no worries about": DISMISS,
     "whatever": DISMISS, "irrelevant": DISMISS, "who cares": DISMISS, "nobody cares": DISMISS,
     "no one cares": DISMISS, "care about": SKIP, "cares about": SKIP, "care for": SKIP, "do not bother": DISMISS,
-    "no need to bother": DISMISS, "do not fuss over": DISMISS, "do not fuss about": DISMISS,
+    "no need to bother": DISMISS, "not bother": DISMISS, "off the": OBJNEG, "do not fuss over": DISMISS, "do not fuss about": DISMISS,
     "not fuss over": DISMISS, "pay no attention to": DISMISS, "no need to think about": DISMISS,
     "do not think about": DISMISS, "or no": DISMISS, "do not stress about": DISMISS,
     "waste time": Cue("dismiss", "pace", "rapid", 0.8), "wasting time": Cue("dismiss", "pace", "rapid", 0.8),
@@ -198,6 +198,8 @@ LOW_WORDS = frozenset("low small little tiny short lower smaller minor shallow".
 #: Verbs of crossing a step.
 TRAVERSE_WORDS = frozenset("""cross climb climbing mount scale clamber hop jump step over handle
 tackle take drive roll run walk bound go surmount stride straight directly across""".split())
+#: Verbs that name crossing a step on their own: "don't make the AGV climb anything" is careful.
+CLIMB_WORDS = frozenset("climb climbing clamber scale mount".split())
 #: Words that always ask for care, negated or not ("don't spill", "every ledge is a hazard").
 HARM_WORDS = frozenset("""bump bumping jolt jostle spill tip topple wobble shatter hazard danger
 dangerous risk risky damage scratch fragile breakable hurt injure jar""".split())
@@ -215,8 +217,7 @@ QUESTION_WORDS = frozenset("which how whether what".split())
 #: Walls and obstacles: kept away from -> wide passages; hugged -> narrow ones.
 WALL_WORDS = frozenset("wall walls obstacle obstacles edge edges sides side".split())
 #: Nouns that name parts of the route, not places.
-STRUCTURE_WORDS = frozenset("""gap gaps passage passages corridor corridors hallway hallways hall
-halls opening openings doorway doorways door doors aisle aisles route routes path paths way ways
+STRUCTURE_WORDS = frozenset("""gap gaps passage passages corridor corridors hallway hallways opening openings doorway doorways door doors aisle aisles route routes path paths way ways
 space spaces spot spots slot slots crossing crossings lane lanes walkway walkways gangway
 gangways one ones bit bits stuff thing things it them there here everything anything people
 crowd crowds traffic part parts section sections middle centre center left right end goal start
@@ -243,6 +244,8 @@ choose ignore forget disregard""".split())
 IMPERATIVES = CLAUSE_STARTS - frozenset("you it we i they please do dont never".split())
 NOT_IMPERATIVE = frozenset("you it we i they is are was were be do does did can could would should "
                            "will may might must have has had need needs".split())
+#: Words that may carry an earlier clause's place cue over to a bare list ("..., then the lab").
+LIST_WORDS = frozenset("then and also too as well plus finally after that".split())
 #: Words skipped when looking for a clause's first verb.
 LEAD_WORDS = frozenset("please just always only now so then and hey robot ok okay alright".split())
 #: Evidence weight multiplier of an instruction clause.

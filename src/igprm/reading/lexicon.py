@@ -162,6 +162,10 @@ class Corrector:
             return None
         best = min(score for _, score, _ in found)
         winners = sorted({w for w, score, _ in found if score == best})
-        if len(winners) != 1 or winners[0][0] != token[0] and best > 1:
+        if len(winners) > 1:  # "widr": wide or wider, one meaning, so either will do
+            meanings = {(e[1].field, e[1].value) if (e := lookup(w)) else w for w in winners}
+            if len(meanings) != 1:
+                return None
+        if winners[0][0] != token[0] and best > 1:
             return None
         return winners[0]

@@ -331,6 +331,10 @@ class _ClauseReader:
                     votes.append(_Vote(also[0], also[1], also[2] * boost, self.span(item), index))
                 if entry.field == "robot":
                     votes.append(self._robot(items, k, entry, weight, index))
+                    if item.norm in g.CLIMB_WORDS or lookup(item.norm) and lookup(item.norm)[0] in g.CLIMB_WORDS:
+                        if not any(self.is_step(it) for it in items):
+                            value = "careful" if flipped(k) and not dismissed else "rapid"
+                            step_votes.append(_Vote("pace", value, RULE_WEIGHT * boost, neg_span(k), index))
                     continue
                 if entry.field == "passage" and any(self.is_step(n) for n in nxt):
                     continue  # a step's size, not a passage width
@@ -385,6 +389,18 @@ class _ClauseReader:
             spans.append(hit.span)
         return votes, places, spans, mentioned
 
+    def listed_places(self, items: list[_Item], kind: str) -> list[_PlaceHit]:
+        """Places of a clause that only continues a list ("..., then the lab", "and the
+        terrace too"): the earlier clause's place cue ``kind`` carries over."""
+        words = [it for it in items if it.norm not in g.LIST_WORDS and it.norm not in g.DETERMINERS]
+        if not words or any(it.kind not in ("word", "place") for it in words):
+            return []
+        if all(it.kind == "place" for it in words):
+            return [_PlaceHit(kind, it.place or "", self.span(it), True) for it in words]
+        if any(it.kind == "place" for it in words) or len(words) > MAX_NAME_WORDS:
+            return []
+        return self._names(items, 0, len(items), kind)
+
     def _robot(self, items: list[_Item], k: int, entry: Entry, weight: float, index: int) -> _Vote:
         """A robot vote, flipped only by a negation right before it ("no wheels")."""
         j = k - 1
@@ -424,7 +440,7 @@ class _ClauseReader:
         out: list[_PlaceHit] = []
         k = start
         while k < stop:
-            while k < stop and (items[k].norm in g.DETERMINERS or items[k].norm in ("and", "or")):
+            while k < stop and (items[k].norm in g.DETERMINERS or items[k].norm in g.LIST_WORDS or items[k].norm == "or"):
                 k += 1
             run: list[_Item] = []
             while k < stop and items[k].kind == "word" and items[k].norm not in g.NAME_STOP \
@@ -446,6 +462,10 @@ class _ClauseReader:
                 continue
             break
         return out
+
+
+def _has_cue(items: list[_Item]) -> bool:
+    return any(it.kind == "cue" and it.cue is not None and it.cue.kind != "skip" for it in items)
 
 
 def _imperative(items: list[_Item]) -> bool:
@@ -548,12 +568,17 @@ def _read(text: str, table: PlaceTable | None) -> Reading:
     hits: list[_PlaceHit] = []
     spans: list[str] = []
     last_passage: str | None = None
+    last_place: str | None = None
     for index, (clause, negated) in enumerate(_clauses(items)):
         v, h, s, mentioned = reader.read(clause, negated, index, last_passage)
+        if not h and not v and last_place is not None:
+            h = reader.listed_places(clause, last_place)
+            s = [hit.span for hit in h]
         votes += v
         hits += h
         spans += s
         last_passage = mentioned or last_passage
+        last_place = h[-1].kind if h else (None if v or _has_cue(clause) else last_place)
     values, confidence, evidence, ambiguous = _decide(votes)
     avoid: list[str] = []
     via: list[str] = []
