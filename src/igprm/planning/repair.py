@@ -88,6 +88,16 @@ def grid_edges(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.concatenate(src), np.concatenate(dst), np.concatenate(wt)
 
 
+def _node_graph(n: int, edges: np.ndarray) -> csr_matrix:
+    """(n, n) CSR matrix with one entry per edge ``(i, j)`` (built directly: faster than
+    scipy's COO route for a few thousand edges)."""
+    a = edges[:, 0].astype(np.int32)
+    order = np.argsort(a, kind="stable")
+    indptr = np.zeros(n + 1, dtype=np.int32)
+    np.cumsum(np.bincount(a, minlength=n), out=indptr[1:])
+    return csr_matrix((np.ones(len(a)), edges[order, 1].astype(np.int32), indptr), shape=(n, n))
+
+
 def _find(parent: list[int], a: int) -> int:
     while parent[a] != a:
         parent[a] = parent[parent[a]]
@@ -163,8 +173,7 @@ def find_bridges(points: np.ndarray, edges: np.ndarray, peaks: np.ndarray, occup
     if level is not None and cost is not None:
         keep_e &= peaks < level
     e = edges[keep_e]
-    graph = csr_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n))
-    ncomp, comp = connected_components(graph, directed=False)
+    ncomp, comp = connected_components(_node_graph(n, e), directed=False)
     labels, nlab = ndimage.label(mask)
     region = labels.ravel()[cells]
     nodes = np.flatnonzero(inside)
@@ -280,3 +289,72 @@ def join_by_grid(point: np.ndarray, points: np.ndarray, occupancy: np.ndarray, c
         return None
     keep, wts, _ = found
     return Join(node, chain[keep[1:-1]], float(wts.sum()))
+
+
+def safe_drops(n: int, edges: np.ndarray, cheap: np.ndarray | None, order: np.ndarray, m: int) -> np.ndarray:
+    """``m`` nodes to drop from a roadmap of ``n`` nodes without splitting a component.
+
+    ``edges`` (E, 2); ``cheap`` bool (E,) marks the edges of the cheap subgraph (None: no
+    cheap level); ``order``: the candidates, best first. Nodes are dropped in batches of
+    pairwise non-adjacent candidates; a batch node is dropped only when its remaining
+    neighbours lie in one component of the graph without the batch (and its neighbours over
+    cheap edges in one component of the cheap subgraph), which keeps every path through it
+    re-routable. Where too few candidates pass, the first of the others fill the count.
+    Returns intp (m,) (fewer only when ``order`` is shorter).
+    """
+    if m <= 0 or len(order) == 0:
+        return np.zeros(0, dtype=np.intp)
+    a = np.concatenate([edges[:, 0], edges[:, 1]])
+    b = np.concatenate([edges[:, 1], edges[:, 0]])
+    flag = np.ones(len(a), dtype=bool) if cheap is None else np.concatenate([cheap, cheap])
+    srt = np.argsort(a, kind="stable")
+    a, b, flag = a[srt], b[srt], flag[srt]
+    ptr = np.zeros(n + 1, dtype=np.intp)
+    np.cumsum(np.bincount(a, minlength=n), out=ptr[1:])
+    dropped = np.zeros(n, dtype=bool)
+    rejected: list[int] = []
+    queue = [int(v) for v in order]
+    count = 0
+    while count < m and queue:
+        taken = np.zeros(n, dtype=bool)
+        near = dropped.copy()
+        batch, deferred = [], []
+        for v in queue:
+            if count + len(batch) >= m:
+                deferred.append(v)
+            elif near[v]:
+                deferred.append(v)
+            else:
+                batch.append(v)
+                taken[v] = True
+                near[b[ptr[v]:ptr[v + 1]]] = True
+        queue = deferred
+        if not batch:
+            break
+        gone = dropped | taken
+        live = ~(gone[edges[:, 0]] | gone[edges[:, 1]])
+        _, comp = connected_components(_node_graph(n, edges[live]), directed=False)
+        comp_cheap = comp
+        if cheap is not None:
+            _, comp_cheap = connected_components(_node_graph(n, edges[live & cheap]), directed=False)
+        for v in batch:
+            nb, fl = b[ptr[v]:ptr[v + 1]], flag[ptr[v]:ptr[v + 1]]
+            keep = ~gone[nb]
+            ok = len(np.unique(comp[nb[keep]])) <= 1
+            if ok and cheap is not None:
+                ok = len(np.unique(comp_cheap[nb[keep & fl]])) <= 1
+            if ok:
+                dropped[v] = True
+                count += 1
+            else:
+                rejected.append(v)
+    out = list(np.flatnonzero(dropped))
+    order_pos = {int(v): i for i, v in enumerate(order)}
+    out.sort(key=lambda v: order_pos[v])
+    for v in rejected + queue:                       # fill the count (rare)
+        if len(out) >= m:
+            break
+        if not dropped[v]:
+            out.append(v)
+            dropped[v] = True
+    return np.asarray(out[:m], dtype=np.intp)

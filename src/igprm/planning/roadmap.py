@@ -32,10 +32,10 @@ from igprm.planning.collision import (CollisionMaps, as_occupancy, box_exits, ch
                                      middle_parts, segments_free_fast)
 from igprm.planning.edgecost import DEFAULT_FLOOR, DEFAULT_STEP, EdgeCost, check_floor_step, edge_cost, pieces
 from igprm.planning.result import PlanResult
-from igprm.planning.repair import REPAIR_LEVEL, Join, find_bridges, join_by_grid
+from igprm.planning.repair import REPAIR_LEVEL, Join, find_bridges, join_by_grid, safe_drops
 
 #: The repair passes of an IG-PRM roadmap: the cheap region, then the free space.
-REPAIR_LEVELS: tuple[float | None, ...] = (REPAIR_LEVEL, None)
+REPAIR_LEVELS: tuple[float | None, ...] = (REPAIR_LEVEL,)
 from igprm.planning.sampling import DEFAULT_EPS, sample_nodes
 
 log = logging.getLogger(__name__)
@@ -378,14 +378,23 @@ def _repair(occ: np.ndarray, cost: np.ndarray | None, maps: CollisionMaps, coste
             ok, w, pk = check(points[cand[:, 0]], points[cand[:, 1]])
             edges = np.concatenate([edges, cand[ok]])
             weights = np.concatenate([weights, w[ok]])
+            peaks = np.concatenate([peaks, pk[ok]])
         # Drop as many original nodes (not on a bridge) as were added: those deepest in open,
-        # flat space (largest clearance to obstacles and costlier cells), then busiest.
+        # flat space (largest clearance to obstacles and costlier cells), then busiest, and
+        # only where that splits no component (safe_drops).
         deg = np.bincount(edges.ravel(), minlength=len(points)).astype(np.float64)
         cells = points[:n, 1].astype(np.intp) * occ.shape[1] + points[:n, 0].astype(np.intp)
-        depth = np.asarray(coster.clearance, dtype=np.float64).ravel()[cells]
-        depth = np.minimum(depth, 1e6)
-        depth[np.concatenate(protected)[np.concatenate(protected) < n]] = -1.0
-        drop = np.lexsort((-deg[:n], -depth))[:added]
+        depth = np.minimum(np.asarray(coster.clearance, dtype=np.float64).ravel()[cells], 1e6)
+        bridged = np.concatenate(protected)
+        depth[bridged[bridged < n]] = -1.0
+        order = np.lexsort((-deg[:n], -depth))
+        order = order[depth[order] >= 0]
+        cheap = None
+        if cost is not None:
+            inside = (cost.ravel() < REPAIR_LEVEL)[points[:, 1].astype(np.intp) * occ.shape[1]
+                                                   + points[:, 0].astype(np.intp)]
+            cheap = (peaks < REPAIR_LEVEL) & inside[edges[:, 0]] & inside[edges[:, 1]]
+        drop = safe_drops(len(points), edges, cheap, order, added)
         keep = np.ones(len(points), dtype=bool)
         keep[drop] = False
         remap = np.cumsum(keep) - 1

@@ -1,0 +1,273 @@
+"""Path shortcutting and clearance-keeping smoothing that respect the cost map.
+
+A roadmap path is a polyline through sampled nodes: it zig-zags and, once shortcut, runs
+tangent to obstacle corners. :class:`PathRefiner` prepares an occupancy (and cost) map once
+and refines paths on it; :func:`refine_path` is the one-call form.
+
+* **Shortcutting** (:meth:`PathRefiner.shortcut`): replace the waypoints between ``i`` and
+  ``j`` by the straight segment ``i -> j`` where that segment is collision-free (the exact
+  closed-square test of :mod:`igprm.planning.collision`) and its weight under the IG-PRM edge
+  rule (:mod:`igprm.planning.edgecost`; the length without a cost map) is not above the
+  summed weights of the waypoints it replaces. Greedy, farthest ``j`` first, repeated until
+  nothing changes (at most :data:`SHORTCUT_PASSES` passes). Every step keeps the path free
+  and never raises its cost, so the result is free and costs at most what the input cost.
+* **Smoothing** (``smooth=True``, after shortcutting), two steps, each move checked:
+
+  1. *Clearance*: every inner waypoint closer than ``clearance`` px to an obstacle square is
+     pushed straight away from the nearest one, to that distance (or as far as its two
+     segments allow: the push is halved up to twice).
+  2. *Corner rounding*: :data:`ROUNDS` rounds of Chaikin corner cutting (each inner corner
+     ``P`` between ``A`` and ``B`` becomes ``P + (A - P) / 4`` and ``P + (B - P) / 4``).
+
+  A move (a push or one corner cut) is kept only when the new segments are collision-free,
+  pass no cell costlier than the costliest cell of the segments they replace, and weigh at
+  most ``1 + SMOOTH_SLACK`` times as much; otherwise that waypoint stays as it was. So a
+  smoothed path is free, enters no costlier cells than the shortcut path did there, and its
+  cost exceeds the shortcut path's by at most :data:`SMOOTH_SLACK` (5 %).
+
+Points are (x, y) pixel coordinates of the map the refiner was built on. Off for the
+paper's reproduction tables (which keep raw roadmap paths); measured in docs/planning.md.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+import numpy as np
+
+from igprm.costmap import check_cost_map
+from igprm.errors import ParameterError
+from igprm.planning.collision import as_occupancy, check_point, exact_free
+from igprm.planning.edgecost import DEFAULT_FLOOR, DEFAULT_STEP, check_floor_step, edge_cost, pieces
+from igprm.planning.gridgraph import dedupe_path, exact_maps
+
+log = logging.getLogger(__name__)
+
+#: Most greedy shortcut passes.
+SHORTCUT_PASSES = 4
+#: Paths up to this many points try every shortcut in one call; longer ones try the
+#: offsets of :data:`_LADDER` from each waypoint.
+_ALL_PAIRS = 160
+_LADDER = np.array([1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128, 192, 256, 384, 512])
+#: Default clearance (px) the smoothing keeps from obstacle squares where it can.
+DEFAULT_CLEARANCE = 2.0
+#: Chaikin corner-cutting rounds of the smoothing.
+ROUNDS = 2
+#: Push lengths tried per waypoint (each half the one before).
+_PUSH_TRIES = 3
+#: Largest relative weight increase of one smoothing move.
+SMOOTH_SLACK = 0.05
+
+
+class PathRefiner:
+    """An occupancy (bool (H, W)) and optional cost map (float (H, W) in [0, 1]) prepared for
+    many :meth:`shortcut` / :meth:`refine` calls (exact-check tables and the flat cost
+    array; no distance transform, so preparing a 1 Mpx map takes a few ms)."""
+
+    def __init__(self, occupancy: Any, cost: Any = None, *, floor: float = DEFAULT_FLOOR,
+                 step: float = DEFAULT_STEP) -> None:
+        self.occupancy = as_occupancy(occupancy)
+        self.cost = None if cost is None else check_cost_map(cost, self.occupancy.shape)
+        self.floor, self.step = check_floor_step(floor, step)
+        self.maps = exact_maps(self.occupancy)
+        self._coster = None if self.cost is None else edge_cost(self.cost, floor=self.floor, step=self.step,
+                                                                quick=False)
+
+    # ------------------------------------------------------------------ segment tests
+    def measure(self, p0: np.ndarray, p1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(free bool (E,), weight (E,), peak (E,)) of segments ``p0[i] -> p1[i]``: the exact
+        collision test, the edge rule's weight (length without a cost map) and the highest
+        cost of a cell the segment passes (0 without a cost map)."""
+        p0 = np.asarray(p0, dtype=np.float64).reshape(-1, 2)
+        p1 = np.asarray(p1, dtype=np.float64).reshape(-1, 2)
+        if len(p0) == 0:
+            return np.zeros(0, dtype=bool), np.zeros(0), np.zeros(0)
+        free = exact_free(self.maps, p0, p1)
+        d = p1 - p0
+        length = np.hypot(d[:, 0], d[:, 1])
+        if self._coster is None:
+            return free, length, np.zeros(len(p0))
+        h, w = self.occupancy.shape
+        q0 = np.clip(p0, 0.0, [w - 1e-9, h - 1e-9])
+        q1 = np.clip(p1, 0.0, [w - 1e-9, h - 1e-9])
+        parts = pieces(q0, q1, (h, w))
+        weight = (self.floor + self._coster.base) * length + self._coster.extra(parts)
+        vals = self._coster.flat.take(parts.cells)
+        if parts.keep is not None:
+            vals[parts.keep == 0] = -np.inf
+        peak = np.maximum.reduceat(vals, np.searchsorted(parts.seg, np.arange(len(p0))))
+        return free, weight, peak
+
+    def cost_of(self, path: Any) -> float:
+        """The path's cost: the summed weights of its segments."""
+        pts = _as_path(path)
+        return float(self.measure(pts[:-1], pts[1:])[1].sum()) if len(pts) > 1 else 0.0
+
+    # ------------------------------------------------------------------ shortcutting
+    def shortcut(self, path: Any) -> np.ndarray:
+        """The path with greedy cost-respecting shortcuts (module doc); float64 (M, 2)."""
+        pts = dedupe_path(_as_path(path))
+        for _ in range(SHORTCUT_PASSES):
+            if len(pts) <= 2:
+                break
+            new = self._shortcut_pass(pts)
+            if len(new) == len(pts):
+                break
+            pts = new
+        return pts
+
+    def _shortcut_pass(self, pts: np.ndarray) -> np.ndarray:
+        n = len(pts)
+        if n <= _ALL_PAIRS:
+            i, j = np.triu_indices(n, 2)
+        else:
+            i = np.repeat(np.arange(n - 1), len(_LADDER))
+            j = i + np.tile(_LADDER, n - 1)
+            i, j = i[(j < n) & (j > i + 1)], j[(j < n) & (j > i + 1)]
+        free, wt, _ = self.measure(np.concatenate([pts[:-1], pts[i]]), np.concatenate([pts[1:], pts[j]]))
+        cum = np.concatenate([[0.0], np.cumsum(wt[:n - 1])])
+        free, wij = free[n - 1:], wt[n - 1:]
+        good = free & (wij <= cum[j] - cum[i])
+        best = np.arange(1, n + 1)                      # from each waypoint, the farthest good target
+        best[-1] = n - 1
+        np.maximum.at(best, i[good], j[good])
+        keep = [0]
+        while keep[-1] < n - 1:
+            keep.append(int(best[keep[-1]]))
+        return pts[keep]
+
+    # ------------------------------------------------------------------ smoothing
+    def _accept(self, old: list[np.ndarray], new: list[np.ndarray]) -> np.ndarray:
+        """bool (C,): where the polyline ``new`` (points (C, 2) each) may replace ``old``
+        (same end points), for C candidates at once: free, no costlier cell, weight within
+        the slack."""
+        o, n = np.stack(old), np.stack(new)                # (K, C, 2)
+        c = o.shape[1]
+        split = (len(o) - 1) * c
+        f, wt, pk = self.measure(np.concatenate([o[:-1].reshape(-1, 2), n[:-1].reshape(-1, 2)]),
+                                 np.concatenate([o[1:].reshape(-1, 2), n[1:].reshape(-1, 2)]))
+        wo, po = wt[:split].reshape(-1, c), pk[:split].reshape(-1, c)
+        fn, wn, pn = f[split:].reshape(-1, c), wt[split:].reshape(-1, c), pk[split:].reshape(-1, c)
+        return fn.all(0) & (pn.max(0) <= po.max(0)) & (wn.sum(0) <= (1.0 + SMOOTH_SLACK) * wo.sum(0))
+
+    def _nearest_obstacle(self, p: np.ndarray, reach: float) -> tuple[float, np.ndarray] | None:
+        """(distance px, unit direction away) of the obstacle square nearest to ``p`` within
+        ``reach`` px, or None."""
+        h, w = self.occupancy.shape
+        r = int(np.ceil(reach)) + 1
+        x, y = float(p[0]), float(p[1])
+        c0, c1 = max(0, int(x) - r), min(w, int(x) + r + 1)
+        r0, r1 = max(0, int(y) - r), min(h, int(y) + r + 1)
+        rows, cols = np.nonzero(self.occupancy[r0:r1, c0:c1])
+        if len(rows) == 0:
+            return None
+        rows, cols = rows + r0, cols + c0
+        nx, ny = np.clip(x, cols, cols + 1.0), np.clip(y, rows, rows + 1.0)   # nearest square points
+        dist = np.hypot(x - nx, y - ny)
+        m = int(np.argmin(dist))
+        if dist[m] >= reach or dist[m] == 0.0:
+            return None
+        return float(dist[m]), np.array([x - nx[m], y - ny[m]]) / dist[m]
+
+    def _push(self, pts: np.ndarray, clearance: float) -> np.ndarray:
+        """Inner waypoints pushed to ``clearance`` px from the nearest obstacle square where
+        the checks allow (halving the push up to twice); odd and even waypoints in
+        turn, so that the moves tested together share no segment."""
+        out = pts.copy()
+        h, w = self.occupancy.shape
+        for parity in (1, 2):
+            ks, shifts = [], []
+            for k in range(parity, len(out) - 1, 2):
+                near = self._nearest_obstacle(out[k], clearance)
+                if near is not None:
+                    ks.append(k)
+                    shifts.append(near[1] * (clearance - near[0]))
+            if not ks:
+                continue
+            k_arr, shift = np.asarray(ks), np.asarray(shifts)
+            todo = np.ones(len(k_arr), dtype=bool)
+            for _ in range(_PUSH_TRIES):
+                idx = np.flatnonzero(todo)
+                if len(idx) == 0:
+                    break
+                kk = k_arr[idx]
+                cand = out[kk] + shift[idx]
+                on_map = (cand[:, 0] >= 0) & (cand[:, 0] < w) & (cand[:, 1] >= 0) & (cand[:, 1] < h)
+                cand = np.where(on_map[:, None], cand, out[kk])
+                ok = on_map & self._accept([out[kk - 1], out[kk], out[kk + 1]], [out[kk - 1], cand, out[kk + 1]])
+                out[kk[ok]] = cand[ok]
+                todo[idx[ok]] = False
+                shift[idx] /= 2.0
+        return out
+
+    def _round(self, pts: np.ndarray) -> np.ndarray:
+        """One round of Chaikin corner cutting, odd and even corners in turn, each cut checked."""
+        out = pts
+        for parity in (1, 2):
+            n = len(out)
+            kk = np.arange(parity, n - 1, 2)
+            if len(kk) == 0:
+                continue
+            a, p, b = out[kk - 1], out[kk], out[kk + 1]
+            q, s = p + (a - p) / 4.0, p + (b - p) / 4.0
+            ok = self._accept([a, p, b], [a, q, s, b])
+            count = np.ones(n, dtype=np.intp)
+            count[kk[ok]] = 2                                # a cut corner becomes two points
+            first = np.cumsum(count) - count
+            new = np.repeat(out, count, axis=0)
+            new[first[kk[ok]]], new[first[kk[ok]] + 1] = q[ok], s[ok]
+            out = new
+        return dedupe_path(out)
+
+    def refine(self, path: Any, *, smooth: bool = True, clearance: float = DEFAULT_CLEARANCE) -> np.ndarray:
+        """Shortcut ``path`` (float (N, 2) pixel points, free under the exact test) and, with
+        ``smooth``, keep ``clearance`` px from obstacles where it can and round its corners
+        (module doc). Returns float64 (M, 2) from the same start to the same goal."""
+        if not isinstance(clearance, (int, float, np.number)) or not (np.isfinite(clearance) and clearance >= 0):
+            raise ParameterError(f"clearance must be a number of px >= 0, got {clearance!r}")
+        pts = self.shortcut(path)
+        if smooth and len(pts) > 2:
+            if clearance > 0:
+                pts = self._push(pts, float(clearance))
+            for _ in range(ROUNDS):
+                pts = self._round(pts)
+        return pts
+
+
+def _as_path(path: Any) -> np.ndarray:
+    try:
+        pts = np.asarray(path, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ParameterError("a path must be an (N, 2) array of pixel points (x, y)") from None
+    if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 1 or not np.isfinite(pts).all():
+        raise ParameterError(f"a path must be a finite (N, 2) array of pixel points (x, y), N >= 1, "
+                             f"got shape {pts.shape}")
+    return pts
+
+
+def shortcut_path(path: Any, occupancy: Any, cost: Any = None, *, floor: float = DEFAULT_FLOOR,
+                  step: float = DEFAULT_STEP) -> np.ndarray:
+    """``path`` (float (N, 2) pixel points) with cost-respecting shortcuts on ``occupancy``
+    (bool (H, W)) and ``cost`` (float (H, W) in [0, 1], or None: length); see the module doc."""
+    return PathRefiner(occupancy, cost, floor=floor, step=step).shortcut(path)
+
+
+def refine_path(path_px: Any, occupancy: Any, cost: Any = None, floor: float = DEFAULT_FLOOR, *,
+                smooth: bool = True, clearance: float = DEFAULT_CLEARANCE, step: float = DEFAULT_STEP,
+                check: bool = True) -> np.ndarray:
+    """The drop-in planner's path refinement on the original map: shortcut, then (with
+    ``smooth``) clearance and corner rounding; float64 (M, 2) pixel points.
+
+    ``check``: refuse a path whose end points touch an obstacle (:class:`igprm.PointError`)
+    or whose segments collide (:class:`ParameterError`); a refined path keeps its input's
+    validity, so it must start valid.
+    """
+    refiner = PathRefiner(occupancy, cost, floor=floor, step=step)
+    pts = _as_path(path_px)
+    if check:
+        check_point(refiner.occupancy, pts[0], "path start")
+        check_point(refiner.occupancy, pts[-1], "path end")
+        if len(pts) > 1 and not refiner.measure(pts[:-1], pts[1:])[0].all():
+            raise ParameterError("refine_path needs a collision-free path; a segment of this one collides")
+    return refiner.refine(pts, smooth=smooth, clearance=clearance)

@@ -1,0 +1,140 @@
+"""Path shortcutting and smoothing: free under independent checks, never costlier."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from igprm.errors import ParameterError, PointError
+from igprm.planning.edgecost import edge_weights
+from igprm.planning.roadmap import build_roadmap
+from igprm.planning.smoothing import SMOOTH_SLACK, PathRefiner, refine_path, shortcut_path
+from test_planning_reference import fine_path_free, grid_strategy, ref_segment_free
+
+
+@st.composite
+def planned(draw):
+    """(occupancy, cost or None, a roadmap path) on a small random map."""
+    occ = draw(grid_strategy(min_size=6, max_size=16, max_density=0.3))
+    free = np.argwhere(~occ)
+    assume(len(free) >= 2)
+    seed = draw(st.integers(0, 10_000))
+    rng = np.random.default_rng(seed)
+    with_cost = draw(st.booleans())
+    cost = (rng.random(occ.shape) ** 3).astype(np.float32) if with_cost else None
+    i, j = rng.choice(len(free), 2, replace=len(free) < 2)
+    start = (free[i][1] + rng.uniform(0.1, 0.9), free[i][0] + rng.uniform(0.1, 0.9))
+    goal = (free[j][1] + rng.uniform(0.1, 0.9), free[j][0] + rng.uniform(0.1, 0.9))
+    rm = build_roadmap(occ, cost, nodes=40, policy="prm" if cost is None else "igprm", seed=seed, k=8)
+    result = rm.query(start, goal)
+    assume(result.success and len(result.path) > 2)
+    return occ, cost, result.path
+
+
+def _cost(path, cost):
+    return float(edge_weights(path[:-1], path[1:], cost).sum())
+
+
+def _assert_free(occ, path):
+    assert fine_path_free(occ, path)
+    assert all(ref_segment_free(occ, a, b) for a, b in zip(path[:-1], path[1:]))
+
+
+@settings(max_examples=60, deadline=None)
+@given(planned())
+def test_shortcuts_keep_the_path_free_and_never_raise_its_cost(case):
+    occ, cost, path = case
+    out = shortcut_path(path, occ, cost)
+    np.testing.assert_array_equal(out[0], path[0])
+    np.testing.assert_array_equal(out[-1], path[-1])
+    assert len(out) <= len(path)
+    _assert_free(occ, out)
+    assert _cost(out, cost) <= _cost(path, cost) + 1e-9
+    # Every kept waypoint is one of the input's (shortcuts only remove waypoints).
+    assert {tuple(p) for p in out} <= {tuple(p) for p in path}
+
+
+@settings(max_examples=40, deadline=None)
+@given(planned(), st.sampled_from([0.0, 1.0, 2.0]))
+def test_smoothing_keeps_the_path_free_and_within_its_slack(case, clearance):
+    occ, cost, path = case
+    refiner = PathRefiner(occ, cost)
+    short = refiner.shortcut(path)
+    out = refiner.refine(path, smooth=True, clearance=clearance)
+    np.testing.assert_array_equal(out[0], path[0])
+    np.testing.assert_array_equal(out[-1], path[-1])
+    _assert_free(occ, out)
+    # Each move may cost at most SMOOTH_SLACK more than what it replaced; a path's moves
+    # (2 push parities and 2 x 2 rounding parities) compound to at most (1 + slack) ** 6.
+    assert _cost(out, cost) <= _cost(short, cost) * (1 + SMOOTH_SLACK) ** 6 + 1e-9
+
+
+def test_shortcut_straightens_a_zigzag_in_open_space():
+    occ = np.zeros((20, 20), dtype=bool)
+    path = np.array([[1.5, 1.5], [4.5, 8.5], [7.5, 2.5], [12.5, 10.5], [18.5, 18.5]])
+    out = shortcut_path(path, occ)
+    np.testing.assert_array_equal(out, path[[0, -1]])
+
+
+def test_shortcut_goes_around_a_wall_not_through_it():
+    occ = np.zeros((20, 20), dtype=bool)
+    occ[0:15, 10] = True
+    path = np.array([[2.5, 2.5], [5.5, 17.5], [15.5, 17.5], [17.5, 2.5]])
+    out = shortcut_path(path, occ)
+    _assert_free(occ, out)
+    assert len(out) >= 3
+
+
+def test_shortcut_refuses_a_cheaper_length_through_costly_cells():
+    occ = np.zeros((20, 20), dtype=bool)
+    cost = np.zeros((20, 20), np.float32)
+    cost[0:15, 9:11] = 1.0                       # a costly band with a cheap way round below
+    path = np.array([[2.5, 2.5], [5.5, 17.5], [15.5, 17.5], [17.5, 2.5]])
+    out = shortcut_path(path, occ, cost)
+    assert _cost(out, cost) <= _cost(path, cost)
+    assert cost[np.floor(out[:, 1]).astype(int), np.floor(out[:, 0]).astype(int)].max() == 0.0
+    # Without the cost map the straight line is taken.
+    np.testing.assert_array_equal(shortcut_path(path, occ), path[[0, -1]])
+
+
+def test_smoothing_moves_a_waypoint_off_a_wall_corner():
+    occ = np.zeros((30, 30), dtype=bool)
+    occ[0:20, 14:16] = True
+    path = np.array([[5.5, 5.5], [13.9, 20.1], [16.1, 20.1], [25.5, 5.5]])   # hugs the wall's end
+    refiner = PathRefiner(occ)
+    _assert_free(occ, path)
+    out = refiner.refine(path, smooth=True, clearance=2.0)
+    _assert_free(occ, out)
+    corner = np.array([[14.0, 20.0], [16.0, 20.0]])
+
+    def clearance(pts):
+        return min(np.hypot(*(p - c)) for p in pts[1:-1] for c in corner)
+
+    assert clearance(out) > clearance(path)
+    assert len(out) > len(path)                 # the corner was rounded
+
+
+def test_refine_path_checks_its_input():
+    occ = np.zeros((10, 10), dtype=bool)
+    occ[5, :] = True
+    with pytest.raises(ParameterError, match="collides"):
+        refine_path(np.array([[1.5, 1.5], [1.5, 8.5]]), occ, None)
+    with pytest.raises(PointError):
+        refine_path(np.array([[1.5, 5.5], [1.5, 8.5]]), occ, None)
+    with pytest.raises(ParameterError, match="finite"):
+        refine_path(np.array([[1.5, np.nan], [1.5, 2.5]]), occ, None)
+    with pytest.raises(ParameterError, match="clearance"):
+        refine_path(np.array([[1.5, 1.5], [3.5, 2.5]]), occ, None, clearance=-1)
+
+
+def test_refine_path_is_deterministic_and_keeps_a_two_point_path():
+    occ = np.zeros((16, 16), dtype=bool)
+    occ[4:12, 8] = True
+    path = np.array([[2.5, 8.5], [8.5, 13.5], [14.5, 8.5]])
+    a = refine_path(path, occ, None, smooth=True)
+    b = refine_path(path, occ, None, smooth=True)
+    np.testing.assert_array_equal(a, b)
+    two = np.array([[2.5, 2.5], [14.5, 2.5]])
+    np.testing.assert_array_equal(refine_path(two, occ, None, smooth=True), two)
