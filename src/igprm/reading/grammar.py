@@ -127,7 +127,7 @@ PHRASES: dict[tuple[str, ...], Cue] = _phrases({
     "keep your distance": _f("passage", "wide"), "time is tight": _f("pace", "rapid"),
     "time is short": _f("pace", "rapid"), "pick up the pace": _f("pace", "rapid"),
     "clock is ticking": _f("pace", "rapid"), "beat the clock": _f("pace", "rapid"),
-    "get moving": _f("pace", "rapid"), "get going": _f("pace", "rapid"), "now": _f("pace", "rapid", 0.4),
+    "get moving": _f("pace", "rapid"), "get going": _f("pace", "rapid"),
     # passage phrases
     "elbow room": _f("passage", "wide"), "wide berth": _f("passage", "wide"),
     "plenty of room": _f("passage", "wide"), "lots of room": _f("passage", "wide"),

@@ -28,7 +28,7 @@ from igprm.embed.base import check_instruction
 from igprm.errors import InstructionError
 from igprm.reading import grammar as g
 from igprm.reading.fields import FIELD_VALUES, FIELDS
-from igprm.reading.lexicon import TYPO_FACTOR, Entry, is_verb, lookup
+from igprm.reading.lexicon import TYPO_FACTOR, Entry, is_verb, lookup, stems
 from igprm.reading.places import MAX_NAME_WORDS, PlaceTable, match_at, place_table
 from igprm.reading.tokens import PUNCT, Token, tokenize
 
@@ -132,28 +132,41 @@ def _items(tokens: list[Token], table: PlaceTable | None) -> list[_Item]:
                                  place=hit[0]))
                 i += hit[1]
                 continue
-        for n in range(min(g.MAX_PHRASE, len(tokens) - i), 0, -1):
-            key = tuple(words[i:i + n])
-            cue = g.PHRASES.get(key)
-            if cue is not None:
-                corrected = any(t.corrected for t in tokens[i:i + n])
-                if cue.kind == "field":
-                    entry = Entry(cue.field or "", cue.value or "", cue.weight, "phrase")
-                    out.append(_Item("field", i, i + n, " ".join(key), entry=entry,
-                                     corrected=corrected))
-                else:
-                    out.append(_Item("cue", i, i + n, " ".join(key), cue=cue))
-                break
+        (n, cue), = _phrase_at(words, i)
+        if cue is not None:
+            text = " ".join(words[i:i + n])
+            corrected = any(t.corrected for t in tokens[i:i + n])
+            if cue.kind == "field":
+                entry = Entry(cue.field or "", cue.value or "", cue.weight, "phrase")
+                out.append(_Item("field", i, i + n, text, entry=entry, corrected=corrected))
+            else:
+                out.append(_Item("cue", i, i + n, text, cue=cue))
         else:
             found = None if tok.norm in g.STRUCTURE_WORDS else lookup(tok.norm)
             if found is not None:
-                out.append(_Item("field", i, i + 1, tok.norm, entry=found[1],
-                                 corrected=tok.corrected))
+                out.append(_Item("field", i, i + 1, tok.norm, entry=found[1], corrected=tok.corrected))
             else:
                 out.append(_Item("word", i, i + 1, tok.norm))
-            n = 1
         i += n
     return out
+
+
+def _phrase_at(words: list[str], i: int) -> list[tuple[int, g.Cue | None]]:
+    """[(length, cue)] of the longest grammar phrase at ``words[i]``, as typed or, failing
+    that, with its first word inflected ("avoiding", "steering clear of"); [(1, None)] when
+    there is none."""
+    longest = min(g.MAX_PHRASE, len(words) - i)
+    for n in range(longest, 0, -1):
+        cue = g.PHRASES.get(tuple(words[i:i + n]))
+        if cue is not None:
+            return [(n, cue)]
+    if words[i].isalpha():
+        for n in range(longest, 0, -1):
+            for base in stems(words[i])[1:]:
+                cue = g.PHRASES.get((base, *words[i + 1:i + n]))
+                if cue is not None and cue.kind != "field":
+                    return [(n, cue)]
+    return [(1, None)]
 
 
 def _starts_clause(item: _Item | None) -> bool:
