@@ -51,7 +51,7 @@ class PlanOptions:
     force: bool = False
     progress: bool = False
     cost_source: str = "model"
-    refine: bool = True
+    refine: bool = False
 
     def __post_init__(self) -> None:
         if self.planner not in PLANNERS:

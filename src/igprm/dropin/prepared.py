@@ -23,6 +23,7 @@ from scipy import ndimage
 
 from igprm.costmap import check_cost_map
 from igprm.dropin.inputs import map_point
+from igprm.dropin.places import PlaceLayout, check_not_inside, order_via, penalised, summary
 from igprm.dropin.result import MapPlanResult
 from igprm.errors import ParameterError, PointError
 from igprm.grid import Grid
@@ -61,6 +62,14 @@ class MapRoadmap:
         working: the working map (computed from ``grid`` when None).
         interpretation: what the model understood the instruction as
             (``CostModel.interpret(text).to_dict()``), or None without a model.
+        places: the named places of the sentence (:class:`~igprm.dropin.places.PlaceLayout`),
+            or None. With avoided regions in "impassable" mode, ``grid`` is the map with
+            those regions blocked and ``base_grid`` the map as loaded.
+        base_grid: the map as loaded (None: ``grid`` itself).
+        refine: shortcut and smooth each path on the original map (real maps; off for the
+            paper's reproduction, which keeps raw roadmap paths).
+        notes: plain sentences about how the request was read (a field the map cannot
+            honour, a fallback taken).
     """
 
     grid: Grid
@@ -79,7 +88,12 @@ class MapRoadmap:
     timings: dict[str, float] = field(default_factory=dict)
     working: Grid | None = None
     interpretation: dict[str, Any] | None = None
+    places: PlaceLayout | None = None
+    base_grid: Grid | None = None
+    refine: bool = False
+    notes: list[str] = field(default_factory=list)
     _orig_maps: CollisionMaps | None = field(default=None, init=False, repr=False)
+    _fallback: "MapRoadmap | None" = field(default=None, init=False, repr=False)
     _labels: np.ndarray | None = field(default=None, init=False, repr=False)
     _orig_cost: np.ndarray | None = field(default=None, init=False, repr=False)
 
@@ -123,36 +137,64 @@ class MapRoadmap:
         t0 = time.perf_counter()
         use_pixels = self.default_pixels if pixels is None else bool(pixels)
         coords = "pixels" if use_pixels else "world"
-        s = map_point(self.grid, start, "start", pixels=use_pixels)
-        g = map_point(self.grid, goal, "goal", pixels=use_pixels)
-        timings = dict(self.timings)
+        loaded = self.loaded_grid
+        s = map_point(loaded, start, "start", pixels=use_pixels)
+        g = map_point(loaded, goal, "goal", pixels=use_pixels)
+        if self.places is None or self.places.request.empty:
+            result = self._leg(s, g, coords)
+        else:
+            result = self._query_places(s, g, coords)
+        result.timings["query_ms"] = (time.perf_counter() - t0) * 1e3
+        return result
 
-        def failure(message: str, plan: PlanResult | None = None) -> MapPlanResult:
-            timings["query_ms"] = (time.perf_counter() - t0) * 1e3
-            plan = plan or PlanResult.failure(self.planner, message)
-            logger.info("no path: %s", message)
-            return MapPlanResult(False, message, np.zeros((0, 2)), np.zeros((0, 2)), math.inf, math.inf,
-                                 s, g, coords, plan, self, 0, timings, self.interpretation)
+    @property
+    def loaded_grid(self) -> Grid:
+        """The map as loaded (without blocked regions)."""
+        return self.base_grid if self.base_grid is not None else self.grid
 
+    def _failure(self, s: np.ndarray, g: np.ndarray, coords: str, message: str,
+                 plan: PlanResult | None = None) -> MapPlanResult:
+        plan = plan or PlanResult.failure(self.planner, message)
+        logger.info("no path: %s", message)
+        return MapPlanResult(False, message, np.zeros((0, 2)), np.zeros((0, 2)), math.inf, math.inf,
+                             s, g, coords, plan, self, 0, dict(self.timings), self.interpretation)
+
+    def _leg(self, s: np.ndarray, g: np.ndarray, coords: str) -> MapPlanResult:
+        """One path between two checked original pixel points of :attr:`grid`."""
         join_s = self._join(s)
         join_g = self._join(g)
         for name, join in (("start", join_s), ("goal", join_g)):
             if join is None:
-                return failure(f"no path: the {name} lies in free space that the working map "
-                               f"({self.working.resolution:g} m/px) closes off within "
-                               f"{MAX_JOIN_RADIUS} working px")
+                return self._failure(s, g, coords, f"no path: the {name} lies in free space that the working map "
+                                                   f"({self.working.resolution:g} m/px) closes off within "
+                                                   f"{MAX_JOIN_RADIUS} working px")
         (a_s, pre), (a_g, post) = join_s, join_g  # type: ignore[misc]
         plan = self._plan_working(a_s, a_g)
         if not plan.success:
-            return failure(plan.message, plan)
+            return self._failure(s, g, coords, plan.message, plan)
         middle = self.resampling.to_original(plan.path)
         path = dedupe_path(np.concatenate([pre[:-1], middle, post[::-1][1:]]))
         path[0], path[-1] = s, g
         path, repaired = self._verify(path)
         if path is None:
-            return failure(f"no path: a segment collides with the original map after "
-                           f"resampling and grid A* could not repair it ({repaired} repaired)", plan)
-        world = self.grid.pixel_to_world(path)
+            return self._failure(s, g, coords, f"no path: a segment collides with the original map after "
+                                               f"resampling and grid A* could not repair it ({repaired} repaired)",
+                                 plan)
+        cost_orig = self.cost_map() if self.planner != "prm" else None
+        if self.refine:
+            path = self._refined(path, cost_orig)
+        return self._success(path, s, g, coords, plan, repaired)
+
+    def _refined(self, path: np.ndarray, cost_orig: np.ndarray | None) -> np.ndarray:
+        """``path`` shortcut and smoothed on the original map under the same cost rule
+        (:func:`igprm.planning.smoothing.refine_path`)."""
+        from igprm.planning.smoothing import refine_path
+
+        return refine_path(path, self.grid.occupancy, cost_orig, DEFAULT_FLOOR, smooth=True)
+
+    def _success(self, path: np.ndarray, s: np.ndarray, g: np.ndarray, coords: str, plan: PlanResult,
+                 repaired: int) -> MapPlanResult:
+        world = self.loaded_grid.pixel_to_world(path)
         seg = np.diff(world, axis=0)
         length = float(np.hypot(seg[:, 0], seg[:, 1]).sum())
         cost_orig = self.cost_map() if self.planner != "prm" else None
@@ -160,14 +202,92 @@ class MapRoadmap:
             cost = length
         else:
             cost = float(edge_weights(path[:-1], path[1:], cost_orig, floor=DEFAULT_FLOOR).sum()) * self.grid.resolution
-        timings["query_ms"] = (time.perf_counter() - t0) * 1e3
         msg = f"path found: {len(path)} points, {length:.2f} m"
         if self.roadmap is not None and plan.planner == "astar":
             msg += f", by grid A* on the working map (the {self.roadmap.n_nodes}-node roadmap did not join them)"
         if repaired:
             msg += f", {repaired} segment(s) re-planned on the original map"
-        return MapPlanResult(True, msg, world, path, length, cost, s, g, coords, plan, self, repaired, timings,
-                             self.interpretation)
+        return MapPlanResult(True, msg, world, path, length, cost, s, g, coords, plan, self, repaired,
+                             dict(self.timings), self.interpretation)
+
+    # ----------------------------------------------------------------- places
+    def _query_places(self, s: np.ndarray, g: np.ndarray, coords: str) -> MapPlanResult:
+        """Plan through the via regions and around the avoided ones (:mod:`igprm.dropin.places`)."""
+        layout_ = self.places
+        assert layout_ is not None
+        if layout_.mode == "impassable":
+            inside = [name for name, p in (("start", s), ("goal", g)) if not check_not_inside(layout_, p)]
+            if not inside:
+                result = self._through(self, s, g, coords)
+                if result.success:
+                    return result
+                why = result.message
+            else:
+                why = f"the {' and the '.join(inside)} lie{'s' if len(inside) == 1 else ''} in an avoided region"
+            fallback = self._penalised()
+            result = self._through(fallback, s, g, coords)
+            result.notes.append(f"the avoided regions could not be made impassable ({why}); "
+                                "they were strongly penalised instead")
+            return result
+        return self._through(self, s, g, coords)
+
+    def _penalised(self) -> "MapRoadmap":
+        """The same map without blocked regions, the avoided cells at cost 1, grid A*."""
+        if self._fallback is None:
+            from igprm.resample import cost_to_working
+
+            assert self.places is not None
+            loaded = self.loaded_grid
+            avoid = self.places.avoid_mask()
+            working = resample_grid(loaded, self.resampling)
+            base = self.cost if self.cost is not None else np.zeros(working.shape, dtype=np.float32)
+            cost = np.maximum(base, cost_to_working(avoid.astype(np.float32), self.resampling))
+            self._fallback = MapRoadmap(grid=loaded, resampling=self.resampling, cost=cost, roadmap=None,
+                                        planner="astar", map_hash=self.map_hash, instruction=self.instruction,
+                                        model_name=self.model_name, model_hash=self.model_hash,
+                                        cost_source=self.cost_source, default_pixels=self.default_pixels,
+                                        seed=self.seed, timings=self.timings, working=working,
+                                        interpretation=self.interpretation, refine=self.refine,
+                                        places=penalised(self.places), notes=self.notes)
+        return self._fallback
+
+    def _through(self, planner: "MapRoadmap", s: np.ndarray, g: np.ndarray, coords: str) -> MapPlanResult:
+        """Legs start -> via points (cheapest or said order) -> goal on ``planner``, joined."""
+        layout_ = planner.places
+        assert layout_ is not None
+        stops = {"start": s, "goal": g, **layout_.via_points}
+        legs: dict[tuple[str, str], MapPlanResult] = {}
+
+        def leg(a: str, b: str) -> MapPlanResult:
+            if (a, b) not in legs:
+                legs[(a, b)] = planner._leg(stops[a], stops[b], coords)
+            return legs[(a, b)]
+
+        order = order_via(layout_.request.via, layout_.request.ordered,
+                          lambda a, b: leg(a, b).cost if leg(a, b).success else math.inf)
+        names = ("start", *order, "goal")
+        pieces = []
+        repaired = 0
+        for a, b in zip(names[:-1], names[1:]):
+            r = leg(a, b)
+            if not r.success:
+                place = b if b != "goal" else a
+                what = (f"the via region {place!r} cannot be reached" if place in layout_.via_points
+                        else "start and goal are not connected")
+                out = planner._failure(s, g, coords, f"no path: {what} ({r.message})", r.plan)
+                out.places = summary(layout_, None)
+                return out
+            pieces.append(r.path_pixels if not pieces else r.path_pixels[1:])
+            repaired += r.repaired
+        path = dedupe_path(np.concatenate(pieces))
+        last = legs[(names[-2], names[-1])]
+        out = planner._success(path, s, g, coords, last.plan, repaired)
+        out.places = summary(layout_, path)
+        if order and not layout_.request.ordered and len(order) > 1:
+            out.message += f", via {' then '.join(order)} (the cheapest order)"
+        elif order:
+            out.message += f", via {' then '.join(order)}"
+        return out
 
     def _join(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
         """(anchor working point, original-pixel polyline from ``p`` to the anchor), or None."""

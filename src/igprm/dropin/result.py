@@ -33,7 +33,13 @@ class MapPlanResult:
         repaired: segments re-planned on the original map after a collision check failed.
         timings: milliseconds per stage (load, resample, model, predict, build, query, ...).
         interpretation: what the model read from the instruction, with its "relevance"
-            verdict (None without a model).
+            verdict (None without a model); ``interpretation["reading"]`` is the structured
+            reading (passage, pace, robot, avoid, via).
+        places: what the plan did with named places (``avoid``, ``via``, ``mode``
+            "impassable" or "penalised", ``entered`` per region, ``avoided``, ``visited``),
+            or None when the sentence names none.
+        notes: plain sentences about the request (a field the map cannot honour, a
+            fallback taken).
     """
 
     success: bool
@@ -50,6 +56,11 @@ class MapPlanResult:
     repaired: int = 0
     timings: dict[str, float] = field(default_factory=dict)
     interpretation: Any = None
+    places: dict[str, Any] | None = None
+    notes: list[str] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.notes = [*self.roadmap.notes, *self.notes]
 
     @property
     def grid(self) -> Grid:
@@ -87,5 +98,9 @@ class MapPlanResult:
             "instruction": rm.instruction,
             "model": rm.model_name,
             "interpretation": self.interpretation,
+            "reading": (self.interpretation or {}).get("reading"),
+            "places": self.places,
+            "notes": list(self.notes),
+            "cost_source": rm.cost_source,
             "timings": {k: round(float(v), 3) for k, v in self.timings.items()},
         }

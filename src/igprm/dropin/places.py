@@ -1,0 +1,214 @@
+"""Named places in the plan: regions to stay out of and regions to pass through.
+
+Rules (docs/regions.md):
+
+* **avoid**: the avoided regions are made impassable (their cells become obstacles of the
+  map the roadmap is built and the path is checked on) whenever start and goal lie outside
+  them and some route joins them; otherwise they are strongly penalised instead: cost 1 in
+  every avoided cell (an edge through one costs ``(floor + 1) / floor`` = 51 times a free
+  one at the default floor) on the unblocked map, planned by grid A*. The result says which.
+* **via**: each region the sentence names is visited at its via point, the free cell of the
+  region farthest from any obstacle and from the region's edge, so the path enters it.
+  The order is the sentence's when it says one ("first ..., then ...") and otherwise the
+  cheapest of all orders (legs priced by roadmap queries; up to :data:`MAX_VIA` regions).
+  A via region with no free cell, or one the path cannot reach, is a failed plan whose
+  message names it.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+import math
+import re
+from dataclasses import dataclass, field, replace
+from typing import Any, Callable, Sequence
+
+import numpy as np
+from scipy import ndimage
+
+from igprm.errors import PointError, RegionError
+from igprm.grid import Grid
+
+logger = logging.getLogger(__name__)
+
+#: Most via regions ordered by trying every order (more keep the sentence's order).
+MAX_VIA = 5
+#: Words that make the sentence's order of via places binding.
+ORDER_WORDS = re.compile(r"\b(then|first|after(wards)?|before|next|finally|last(ly)?|followed by|"
+                         r"and then|on the way to|in that order|in order)\b", re.IGNORECASE)
+
+
+@dataclass(frozen=True)
+class PlaceRequest:
+    """The places a sentence names, resolved against a regions file.
+
+    Attributes:
+        avoid: canonical names of the regions to stay out of.
+        via: canonical names of the regions to pass through, in the sentence's order.
+        ordered: whether that order is binding (the sentence says one).
+    """
+
+    avoid: tuple[str, ...] = ()
+    via: tuple[str, ...] = ()
+    ordered: bool = False
+
+    @property
+    def empty(self) -> bool:
+        return not self.avoid and not self.via
+
+
+def place_request(reading: Any, regions: Any, text: str = "") -> PlaceRequest:
+    """The :class:`PlaceRequest` of a structured ``reading`` (its ``avoid``, ``via``,
+    ``unknown_places`` and ``place_spans``) against ``regions`` (an
+    :class:`igprm.regions.Regions` or None).
+
+    Raises:
+        RegionError: the sentence names a place the regions file lacks (the message names
+            it and lists the known names), or names places and no regions file was given.
+    """
+    avoid = tuple(getattr(reading, "avoid", ()) or ())
+    via = tuple(getattr(reading, "via", ()) or ())
+    unknown = tuple(getattr(reading, "unknown_places", ()) or ())
+    if regions is None:
+        named = avoid + via + unknown + tuple(getattr(reading, "place_spans", ()) or ())
+        if named:
+            raise RegionError(f"the sentence names places ({', '.join(dict.fromkeys(named))}); "
+                              "give a regions file (--regions FILE, regions=...) that defines them")
+        return PlaceRequest()
+    if unknown:
+        raise RegionError(f"unknown place{'s' if len(unknown) > 1 else ''} {', '.join(map(repr, unknown))}; "
+                          f"the regions file names {', '.join(regions.names)}")
+    avoid = tuple(regions.get(n).name for n in avoid)
+    via = tuple(regions.get(n).name for n in via)
+    both = sorted(set(avoid) & set(via))
+    if both:
+        raise RegionError(f"the sentence asks both to avoid and to pass through {', '.join(both)}")
+    return PlaceRequest(avoid, via, bool(ORDER_WORDS.search(text)) and len(via) > 1)
+
+
+def via_point(mask: np.ndarray, free: np.ndarray, name: str) -> np.ndarray:
+    """The via point of a region: pixel point (x, y) at the centre of the free cell of
+    ``mask`` farthest from obstacles and from the region's edge (ties: first in row-major
+    order). Raises :class:`RegionError` when the region has no free cell."""
+    inside = mask & free
+    if not inside.any():
+        raise RegionError(f"region {name!r} has no free cell to pass through")
+    rows, cols = np.nonzero(inside)
+    r0, r1, c0, c1 = rows.min(), rows.max() + 1, cols.min(), cols.max() + 1
+    sub = np.pad(inside[r0:r1, c0:c1], 1)
+    depth = ndimage.distance_transform_edt(sub)[1:-1, 1:-1]
+    r, c = np.unravel_index(int(np.argmax(depth)), depth.shape)
+    return np.array([c0 + c + 0.5, r0 + r + 0.5])
+
+
+@dataclass(eq=False)
+class PlaceLayout:
+    """Region masks of one prepared map.
+
+    Attributes:
+        request: what the sentence asked for.
+        masks: canonical name -> bool (H, W) mask on the original map (avoid and via names).
+        mode: "impassable" (avoided regions blocked) or "penalised" (cost 1 inside them);
+            "none" without avoided regions.
+        via_points: canonical via name -> original pixel point (x, y).
+    """
+
+    request: PlaceRequest
+    masks: dict[str, np.ndarray]
+    mode: str = "none"
+    via_points: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def avoid_mask(self) -> np.ndarray | None:
+        """bool (H, W) union of the avoided regions (None without any)."""
+        if not self.request.avoid:
+            return None
+        return np.logical_or.reduce([self.masks[n] for n in self.request.avoid])
+
+
+def layout(request: PlaceRequest, regions: Any, grid: Grid) -> PlaceLayout:
+    """The masks and via points of ``request`` on ``grid`` (the original map)."""
+    names = tuple(dict.fromkeys(request.avoid + request.via))
+    masks = regions.masks(grid, names) if names else {}
+    for name, mask in masks.items():
+        if not mask.any():
+            raise RegionError(f"region {name!r} covers no cell of the map")
+    out = PlaceLayout(request, masks, "impassable" if request.avoid else "none")
+    free = grid.free.copy()
+    avoid = out.avoid_mask()
+    if avoid is not None:
+        free &= ~avoid
+    for name in request.via:
+        out.via_points[name] = via_point(masks[name], free, name)
+    return out
+
+
+def blocked_grid(grid: Grid, avoid: np.ndarray) -> Grid:
+    """``grid`` with the cells of ``avoid`` turned into obstacles (layers kept)."""
+    return Grid(grid.occupancy | avoid, grid.resolution, grid.origin, layers=dict(grid.layers))
+
+
+def visits(path_px: np.ndarray, masks: dict[str, np.ndarray], step: float = 0.25) -> dict[str, bool]:
+    """Whether a path (original pixel points (x, y)) enters each mask, checked every
+    ``step`` px along every segment (the map's resolution and finer)."""
+    if len(path_px) == 0:
+        return {name: False for name in masks}
+    pts = [path_px[:1]]
+    for a, b in zip(path_px[:-1], path_px[1:]):
+        n = max(1, int(math.ceil(float(np.hypot(*(b - a))) / step)))
+        t = np.linspace(0.0, 1.0, n + 1)[1:, None]
+        pts.append(a + t * (b - a))
+    p = np.concatenate(pts)
+    out = {}
+    for name, mask in masks.items():
+        h, w = mask.shape
+        r = np.clip(np.floor(p[:, 1]).astype(int), 0, h - 1)
+        c = np.clip(np.floor(p[:, 0]).astype(int), 0, w - 1)
+        out[name] = bool(mask[r, c].any())
+    return out
+
+
+def order_via(names: Sequence[str], ordered: bool, leg_cost: Callable[[Any, Any], float]) -> tuple[str, ...]:
+    """The visiting order: ``names`` as given when ``ordered`` or when there are more than
+    :data:`MAX_VIA`, else the order with the least summed ``leg_cost(a, b)`` over
+    ``"start" -> names... -> "goal"`` (ties: the sentence's order)."""
+    names = tuple(names)
+    if ordered or len(names) <= 1 or len(names) > MAX_VIA:
+        return names
+    best, best_cost = names, math.inf
+    for perm in itertools.permutations(names):
+        stops = ("start", *perm, "goal")
+        total = sum(leg_cost(a, b) for a, b in zip(stops[:-1], stops[1:]))
+        if total < best_cost - 1e-9:
+            best, best_cost = perm, total
+    return best
+
+
+def summary(layout_: PlaceLayout | None, path_px: np.ndarray | None) -> dict[str, Any] | None:
+    """What a plan did with its places: ``{"avoid", "via", "mode", "entered"}`` where
+    ``entered`` tells, per named region, whether the path enters it (None without places)."""
+    if layout_ is None or layout_.request.empty:
+        return None
+    entered = visits(path_px, layout_.masks) if path_px is not None and len(path_px) else \
+        {n: False for n in layout_.masks}
+    return {"avoid": list(layout_.request.avoid), "via": list(layout_.request.via), "mode": layout_.mode,
+            "ordered": layout_.request.ordered, "entered": entered,
+            "avoided": [n for n in layout_.request.avoid if not entered[n]],
+            "visited": [n for n in layout_.request.via if entered[n]]}
+
+
+def check_not_inside(layout_: PlaceLayout, point_px: np.ndarray) -> bool:
+    """Whether ``point_px`` (original pixels) lies outside every avoided region."""
+    avoid = layout_.avoid_mask()
+    if avoid is None:
+        return True
+    h, w = avoid.shape
+    r, c = int(point_px[1]), int(point_px[0])
+    if not (0 <= r < h and 0 <= c < w):
+        raise PointError(f"point {tuple(point_px)} lies outside the map")
+    return not bool(avoid[r, c])
+
+
+def penalised(layout_: PlaceLayout) -> PlaceLayout:
+    """The same layout in "penalised" mode."""
+    return replace(layout_, mode="penalised")
