@@ -64,6 +64,9 @@ def test_keepout_mask_refuses_bad_input(tmp_path: Path) -> None:
         exports.write_keepout_mask(tmp_path / "k.yaml", GRID, REGIONS, [])
     with pytest.raises(ParameterError, match=r"must end in \.yaml"):
         exports.write_keepout_mask(tmp_path / "k.pgm", GRID, REGIONS)
+    off_map = regions_from_mapping({"regions": [{"name": "yard", "polygon": [[50, 50], [60, 50], [60, 60]]}]}, "x")
+    with pytest.raises(RegionError, match="region 'yard' covers no cell of the map"):
+        exports.write_keepout_mask(tmp_path / "k.yaml", GRID, off_map)
     with pytest.raises(ParameterError, match="regions must be igprm Regions"):
         exports.write_keepout_mask(tmp_path / "k.yaml", GRID, {"kitchen": []})
 

@@ -54,7 +54,7 @@ import yaml
 from PIL import Image
 
 from igprm.costmap import check_cost_map
-from igprm.errors import CostMapError, MapError, ParameterError, PointError
+from igprm.errors import CostMapError, MapError, ParameterError, PointError, RegionError
 from igprm.grid import Grid
 from igprm.mapio import read_map_values
 
@@ -413,14 +413,19 @@ def write_keepout_mask(yaml_path: PathLike, grid: Grid, regions: Any,
     masks = regions.masks(grid, None if names is None else list(names))
     if not masks:
         raise ParameterError("names is empty: give at least one region to keep out")
+    empty = [name for name, mask in masks.items() if not mask.any()]
+    if empty:
+        raise RegionError(f"region {empty[0]!r} covers no cell of the map: nothing to keep out")
     union = np.zeros(grid.shape, dtype=bool)
     for mask in masks.values():
         union |= mask
     labels, count = keepout_components(union)
+    members: dict[int, list[str]] = {n: [] for n in range(1, count + 1)}
+    for name, mask in masks.items():
+        for number in np.unique(labels[mask]).tolist():
+            members[int(number)].append(name)
     table: dict[int, str] = {}
-    for number in range(1, count + 1):
-        component = labels == number
-        inside = [name for name, mask in masks.items() if (mask & component).any()]
+    for number, inside in members.items():
         table[number] = "+".join(inside)
         if len(inside) > 1:
             logger.warning("keepout mask %s: regions %s touch and form one zone %r", out, ", ".join(inside),

@@ -93,17 +93,25 @@ class Region:
         if self.raster is None:
             return parts_mask(self.parts, grid)
         src = self.raster
+        out = np.zeros(grid.shape, dtype=bool)
         if src.shape == grid.shape and src.resolution == grid.resolution and src.origin == grid.origin:
-            return src.occupancy.copy()
-        rows, cols = np.indices(grid.shape)
+            out[:] = src.occupancy
+            return out
+        # only the cells of grid within the footprint's bounding box are sampled
+        corners = np.array([[0.0, 0.0], [src.width, 0.0], [src.width, src.height], [0.0, src.height]])
+        box = grid.world_to_pixel(src.pixel_to_world(corners))
+        c0, r0 = np.maximum(np.floor(box.min(axis=0)).astype(int) - 1, 0)
+        c1, r1 = np.minimum(np.ceil(box.max(axis=0)).astype(int) + 1, [grid.width, grid.height])
+        if c0 >= c1 or r0 >= r1:
+            return out
+        rows, cols = np.mgrid[r0:r1, c0:c1]
         centres = np.column_stack([cols.ravel() + 0.5, rows.ravel() + 0.5])
         pix = src.world_to_pixel(grid.pixel_to_world(centres))
         inside = src.contains(pix)
-        out = np.zeros(len(pix), dtype=bool)
-        r = np.floor(pix[inside, 1]).astype(np.intp)
-        c = np.floor(pix[inside, 0]).astype(np.intp)
-        out[inside] = src.occupancy[r, c]
-        return out.reshape(grid.shape)
+        window = np.zeros(len(pix), dtype=bool)
+        window[inside] = src.occupancy[np.floor(pix[inside, 1]).astype(np.intp), np.floor(pix[inside, 0]).astype(np.intp)]
+        out[r0:r1, c0:c1] = window.reshape(r1 - r0, c1 - c0)
+        return out
 
     def world_parts(self) -> tuple[Part, ...]:
         """Polygon parts in world metres; a raster footprint is outlined first (its
@@ -292,6 +300,15 @@ def _ring_coords(ring: np.ndarray, close: bool = True) -> list[list[float]]:
     return coords + coords[:1] if close else coords
 
 
+def footprint(mask: np.ndarray, grid: Grid) -> Grid:
+    """The raster footprint of a bool (H, W) mask aligned to ``grid``: the mask cropped to
+    its bounding box, placed where that box lies in the map frame."""
+    rows, cols = np.nonzero(mask)
+    r0, r1, c0, c1 = rows.min(), rows.max() + 1, cols.min(), cols.max() + 1
+    x, y = grid.pixel_to_world(np.array([float(c0), float(r1)]))  # the box's lower-left corner
+    return Grid(np.asarray(mask[r0:r1, c0:c1], dtype=bool), grid.resolution, (float(x), float(y), grid.origin[2]))
+
+
 def regions_from_masks(masks: Mapping[str, np.ndarray], grid: Grid, source: str = "python",
                        aliases: Mapping[str, Sequence[str]] | None = None) -> Regions:
     """Raster regions from named bool (H, W) masks aligned to ``grid``."""
@@ -302,6 +319,6 @@ def regions_from_masks(masks: Mapping[str, np.ndarray], grid: Grid, source: str 
             raise RegionError(f"region {name!r}: mask has shape {m.shape}, the map has {grid.shape}")
         if not m.any():
             raise RegionError(f"region {name!r}: mask covers no cell")
-        footprint = Grid(m, grid.resolution, grid.origin)
-        out.append(Region(check_name(name, "region"), tuple((aliases or {}).get(name, ())), (), footprint, source))
+        out.append(Region(check_name(name, "region"), tuple((aliases or {}).get(name, ())), (), footprint(m, grid),
+                          source))
     return Regions(tuple(out))

@@ -143,18 +143,41 @@ def load_label_regions(table_path: Path, grid: Grid | None = None) -> Regions:
         raise RegionError(f"{where}: the table gives no resolution and origin; pass the map (grid=) "
                           "or add them to the table")
     resolution, origin = placement
-    present = set(np.unique(labels).tolist()) - {0}
+    placed = Grid(np.zeros(labels.shape, dtype=bool), resolution, origin)
+    present = set(np.flatnonzero(np.bincount(labels.ravel())).tolist()) - {0}
     unnamed = sorted(present - set(names))
     if unnamed:
         logger.warning("%s: label(s) %s have pixels but no name: ignored", where, ", ".join(map(str, unnamed)))
+    boxes = _boxes(labels)
     regions = []
     for number, (name, aliases) in sorted(names.items()):
-        mask = labels == number
-        if not mask.any():
+        mask = _component(labels, boxes, number)
+        if mask is None:
             raise RegionError(f"{where}: label {number} ({name!r}) has no pixels in {image.name}")
-        regions.append(Region(name, aliases, (), Grid(mask, resolution, origin), "labels"))
+        regions.append(Region(name, aliases, (), _placed(mask, boxes[number - 1], placed), "labels"))
     frame_id = doc.get("frame_id", "map")
     return _regions(regions, frame_id if isinstance(frame_id, str) and frame_id.strip() else "map", where)
+
+
+def _boxes(labels: np.ndarray) -> list[tuple[slice, slice] | None]:
+    """Bounding slices of every label number 1..max (None for an absent number)."""
+    from scipy import ndimage
+
+    return ndimage.find_objects(labels) if labels.max() > 0 else []
+
+
+def _component(labels: np.ndarray, boxes: list, number: int) -> np.ndarray | None:
+    """bool mask of label ``number`` within its bounding box, or None when it is absent."""
+    if number > len(boxes) or boxes[number - 1] is None:
+        return None
+    return labels[boxes[number - 1]] == number
+
+
+def _placed(mask: np.ndarray, box: tuple[slice, slice], placed: Grid) -> Grid:
+    """The footprint of a cropped mask whose box lies at ``box`` in the image of ``placed``."""
+    rows, cols = box
+    x, y = placed.pixel_to_world(np.array([float(cols.start), float(rows.stop)]))
+    return Grid(mask, placed.resolution, (float(x), float(y), placed.origin[2]))
 
 
 def keepout_components(lethal: np.ndarray) -> tuple[np.ndarray, int]:
@@ -190,9 +213,11 @@ def load_keepout_regions(yaml_path: Path) -> Regions:
         if beyond:
             raise RegionError(f"{names_path}: names component(s) {', '.join(map(str, beyond))}, "
                               f"but the mask has {count} keepout component(s)")
+    placed = Grid(np.zeros(labels.shape, dtype=bool), meta.resolution, meta.origin)
+    boxes = _boxes(labels)
     regions = []
     for number in range(1, count + 1):
         name, aliases = names.get(number, (f"keepout_{number}", ()))
-        footprint = Grid(labels == number, meta.resolution, meta.origin)
-        regions.append(Region(name, aliases, (), footprint, "keepout"))
+        mask = _component(labels, boxes, number)
+        regions.append(Region(name, aliases, (), _placed(mask, boxes[number - 1], placed), "keepout"))
     return _regions(regions, "map", where)
