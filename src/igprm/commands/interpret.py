@@ -2,14 +2,24 @@
 
     igprm interpret --model synthetic "squeeze through the small gaps"
     igprm interpret --model indoor --file sentences.txt --json
+    igprm interpret --model building --regions rooms.yaml "stay out of the kitchen"
+
+Every sentence gets its structured reading (:func:`igprm.reading.read`: passage, pace,
+robot, avoid, via, with confidences and evidence); ``--regions`` names the known places
+(a regions file, :func:`igprm.regions.load_regions`). For the paper's models (synthetic,
+indoor, their readers and checkpoints) the intent is derived from the reading, with the
+model's embedding reader filling fields the sentence leaves unsaid
+(:func:`igprm.reading.paper_intent`); ``--model building`` has no intents, only readings
+(and a labelled file's keys are reading keys such as "wide+careful").
 
 ``--file`` holds one sentence a line, or the JSON object ``{intent: [sentences]}`` that
 ``igprm evaluate --instructions`` takes (then the accuracy is reported too). Each line also
 gives the relevance verdict (relevant, ambiguous or unrelated: see
 :mod:`igprm.understanding.relevance`). With ``--json`` the last line is ``{"sentences":
-[{"text", "intent", "probabilities", "nearest", "similarity", ..., "relevance": {"verdict",
-"score", "threshold", "message", ...}}], "accuracy"}`` (accuracy null unless the file
-carries intents).
+[{"text", "intent", "probabilities", "reading", "intent_source", "embedding_intent",
+"nearest", "similarity", ..., "relevance": {"verdict", "score", "threshold", "message",
+...}}], "accuracy"}`` (accuracy null unless the file carries intents; for ``building`` each
+sentence is ``{"text", "reading"}``).
 """
 
 from __future__ import annotations
@@ -24,7 +34,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("interpret", help="show the intent each instruction is understood as")
     p.add_argument("texts", nargs="*", metavar="TEXT", help="instructions to interpret")
     p.add_argument("--model", default="synthetic",
-                   help="synthetic or indoor (bundled), a reader .npz or a cost-model .pt (default synthetic)")
+                   help="synthetic, indoor or building (bundled), a reader .npz or a cost-model .pt "
+                        "(default synthetic)")
+    p.add_argument("--regions", help="regions file naming the map's places (YAML, GeoJSON, label image)")
     p.add_argument("--file", help="one sentence a line, or a JSON object {intent: [sentences]}")
     p.add_argument("--json", action="store_true", help="print one JSON object as the last line")
     p.set_defaults(func=run)
@@ -54,32 +66,98 @@ def read_sentence_file(path: str | Path, env: str) -> tuple[list[str], list[str]
     return texts, None
 
 
+def load_places(path: str | None) -> object | None:
+    """The regions of ``--regions`` (an object with ``place_names()``), or None."""
+    if path is None:
+        return None
+    from igprm.errors import ParameterError
+
+    try:
+        from igprm.regions import load_regions
+    except ImportError as exc:
+        raise ParameterError(f"--regions needs igprm.regions, which cannot be imported here ({exc})") from None
+    return load_regions(path)
+
+
+def _reading_line(reading: object) -> str:
+    from igprm.reading import Reading
+
+    assert isinstance(reading, Reading)
+    said = [f"{k} {v}" for k, v in reading.fields().items() if v is not None]
+    said += [f"{k} {', '.join(getattr(reading, k))}" for k in ("avoid", "via") if getattr(reading, k)]
+    line = "    reading: " + ("; ".join(said) or "nothing said about passage, pace, robot or places")
+    if reading.ambiguous:
+        line += f" (said both ways: {', '.join(reading.ambiguous)})"
+    if reading.unknown_places:
+        line += f"; unknown places: {', '.join(reading.unknown_places)}"
+    return line
+
+
+def run_building(args: argparse.Namespace, texts: list[str], places: object | None) -> int:
+    """``--model building``: readings only (no intents); a labelled file's keys are reading keys."""
+    from igprm.reading import read_many, reading_key
+
+    expected = None
+    if args.file:
+        texts, expected = read_sentence_file(args.file, "building")
+    readings = read_many(texts, places)
+    rows = [{"text": r.text, "reading": r.to_dict()} for r in readings]
+    accuracy = None
+    if expected is not None:
+        for row, r, want in zip(rows, readings, expected):
+            row["expected"] = want
+            row["reading_key"] = reading_key(r.fields())
+        accuracy = round(sum(r["reading_key"] == r["expected"] for r in rows) / len(rows), 4)
+    for r in readings:
+        print(f"{r.text!r}")
+        print(_reading_line(r))
+    if accuracy is not None:
+        print(f"accuracy {accuracy:.3f} over {len(rows)} sentences")
+    if args.json:
+        print_json_line({"sentences": rows, "accuracy": accuracy, "env": "building"})
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     from igprm.errors import ParameterError
-    from igprm.understanding.api import load_reader
-    from igprm.understanding.relevance import assess_relevance
 
     if args.file and args.texts:
         raise ParameterError("give instructions as TEXT arguments or with --file, not both")
     if not args.file and not args.texts:
         raise ParameterError("give at least one instruction (TEXT ...) or --file FILE")
+    places = load_places(args.regions)
+    if args.model == "building":
+        return run_building(args, list(args.texts), places)
+    from igprm.embed.base import check_instructions
+    from igprm.reading import paper_intent, read_many
+    from igprm.understanding.api import load_reader
+    from igprm.understanding.relevance import assess_relevance
+
     reader = load_reader(args.model)
     expected = None
     texts = list(args.texts)
     if args.file:
         texts, expected = read_sentence_file(args.file, reader.env)
+    texts = check_instructions(texts)
+    readings = read_many(texts, places)
     results = reader.read(texts)
     verdicts = [assess_relevance(t, reader) for t in texts]
-    rows = [{**r.to_dict(), "relevance": v.to_dict()} for r, v in zip(results, verdicts)]
+    rows = []
+    for reading, r, v in zip(readings, results, verdicts):
+        intent, probabilities, source = paper_intent(reading, reader.env, lambda _text, r=r: r)
+        rows.append({**r.to_dict(), "intent": intent, "probabilities": probabilities,
+                     "intent_source": source, "embedding_intent": r.intent,
+                     "reading": reading.to_dict(), "relevance": v.to_dict()})
     accuracy = None
     if expected is not None:
         for row, want in zip(rows, expected):
             row["expected"] = want
         accuracy = round(sum(r["intent"] == r["expected"] for r in rows) / len(rows), 4)
-    for r, v in zip(results, verdicts):
-        probs = ", ".join(f"{k} {p:.2f}" for k, p in r.probabilities.items())
-        print(f"{r.text!r} -> {r.intent} ({probs}); nearest training sentence "
+    for row, r, v, reading in zip(rows, results, verdicts, readings):
+        probs = ", ".join(f"{k} {p:.2f}" for k, p in row["probabilities"].items())
+        print(f"{r.text!r} -> {row['intent']} ({probs}); nearest training sentence "
               f"{r.nearest!r} ({r.nearest_intent}, cosine {r.similarity:.2f})")
+        print(_reading_line(reading))
         print(f"    {v.verdict}: {v.message}")
     if accuracy is not None:
         print(f"accuracy {accuracy:.3f} over {len(rows)} sentences")

@@ -18,9 +18,8 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
-from igprm.envs import check_env
 from igprm.reading.fields import INTENT_READINGS
-from igprm.reading.intents import intent_of
+from igprm.reading.intents import check_paper_env, intent_of
 from igprm.reading.reader import Reading
 
 #: Variants of the paper-intent readout compared in docs/reading.md.
@@ -36,7 +35,7 @@ def _embedding(env: str) -> Callable[[str], Any]:
 
 def needs_fallback(reading: Reading, env: str) -> bool:
     """Whether ``reading`` leaves a field that ``env``'s intents need null."""
-    check_env(env)
+    check_paper_env(env)
     if env == "synthetic":
         return reading.passage is None and reading.pace is None
     return reading.robot is None or reading.pace is None
@@ -51,7 +50,7 @@ def paper_intent(reading: Reading, env: str, fallback: Callable[[str], Any] | No
     if not needs_fallback(reading, env):
         return intent, probs, "reading"
     other = (fallback or _embedding(env))(reading.text)
-    other_probs = {k: float(v) for k, v in dict(other.probabilities).items()}
+    other_probs = {k: round(float(v), 4) for k, v in dict(other.probabilities).items()}
     if env == "synthetic":
         return str(other.intent), other_probs, "embedding"
     said = INTENT_READINGS[env][str(other.intent)]

@@ -19,10 +19,12 @@ from __future__ import annotations
 
 from typing import Mapping
 
-from igprm.envs import check_env
-from igprm.errors import InstructionError
+from igprm.errors import DatasetError, InstructionError
 from igprm.reading.fields import FIELD_VALUES, INTENT_READINGS
 from igprm.reading.reader import Reading
+
+#: The environments with paper intents (the building model reads fields, not intents).
+PAPER_ENVS: tuple[str, ...] = tuple(INTENT_READINGS)
 
 #: What a null field counts as, per environment (see the module docstring).
 NULL_RULES: dict[str, dict[str, str]] = {
@@ -62,14 +64,21 @@ def _indoor(reading: Reading) -> dict[str, float]:
     return out
 
 
+def check_paper_env(env: str) -> str:
+    """``env`` if it has paper intents, else :class:`DatasetError`."""
+    if env not in PAPER_ENVS:
+        raise DatasetError(f"environment {env!r} has no paper intents; expected one of {', '.join(PAPER_ENVS)}")
+    return env
+
+
 def intent_of(reading: Reading, env: str) -> tuple[str, dict[str, float]]:
     """(intent, {intent: probability}) of ``reading`` for ``env`` ("synthetic" or "indoor").
 
     Raises:
         InstructionError: ``reading`` is not a :class:`Reading`.
-        EnvError: an unknown environment.
+        DatasetError: ``env`` has no paper intents (not one of :data:`PAPER_ENVS`).
     """
-    check_env(env)
+    check_paper_env(env)
     if not isinstance(reading, Reading):
         raise InstructionError(f"intent_of() takes a Reading, got {type(reading).__name__}")
     probs = _synthetic(reading) if env == "synthetic" else _indoor(reading)
