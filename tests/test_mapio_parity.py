@@ -173,6 +173,10 @@ def _written_yamls(tmp_path: Path) -> list[Path]:
     out = [mapio.save_map(grid, tmp_path / f"{mode}.yaml", mode=mode) for mode in mapio.MODES]
     out.append(mapio.save_map(grid, tmp_path / "neg.yaml", negate=True))
     out.append(exports.write_nav2_mask(np.zeros(grid.shape), grid, tmp_path / "mask.yaml"))
+    from igprm.regions import regions_from_masks
+
+    places = regions_from_masks({"desk": np.array([[False, True], [True, True]])}, grid)
+    out.append(exports.write_keepout_mask(tmp_path / "keepout.yaml", grid, places))
     return out
 
 
