@@ -19,7 +19,15 @@ Reports (``--json``: one JSON object as the last line):
 * ``ambiguous_recall``: share of the held-out ambiguous sentences flagged ambiguous, and
   ``clear_flagged_rate``: share of the unseen split flagged ambiguous (same keys);
 * ``relevance_ms``: median time of one warm :func:`~igprm.understanding.relevance.assess_relevance`
-  call on a new sentence (bundled synthetic reader).
+  call on a new sentence (bundled synthetic reader);
+* ``reading_unseen_acc``, ``reading_negation_acc``, ``reading_composite_acc``: share of the
+  reading corpus's unseen sentences (and of its negation and composite subsets) whose
+  structured reading (:func:`igprm.reading.read`) is right in every field;
+* ``reading_ms``: median ms to read one new sentence, warm;
+* ``reading_synthetic_unseen_acc``, ``reading_indoor_unseen_acc``,
+  ``reading_negation_unseen_acc``: paper-intent accuracy through the reader with the
+  embedding fallback (:func:`igprm.reading.paper_intent`) on the extended corpora's unseen
+  splits, and over their negation sentences (both environments pooled).
 """
 
 from __future__ import annotations
@@ -180,6 +188,22 @@ def relevance_ms(runs: int = 30) -> float:
     return round(statistics.median(times), 3)
 
 
+def reading_figures(runs: int = 50) -> dict[str, Any]:
+    """The structured-reading keys of the result (see the module docstring) and their details."""
+    from igprm.reading.evaluate import paper_scores, reading_ms, reading_scores
+
+    scores = reading_scores("unseen")
+    paper = {env: paper_scores(env, "ensemble") for env in ("synthetic", "indoor")}
+    neg_n = sum(p["negation_n"] for p in paper.values())
+    neg_ok = sum(round(p["negation_acc"] * p["negation_n"]) for p in paper.values() if p["negation_n"])
+    return {"reading_unseen_acc": scores["acc"], "reading_negation_acc": scores["negation_acc"],
+            "reading_composite_acc": scores["composite_acc"], "reading_ms": reading_ms(runs),
+            "reading_synthetic_unseen_acc": paper["synthetic"]["acc"],
+            "reading_indoor_unseen_acc": paper["indoor"]["acc"],
+            "reading_negation_unseen_acc": round(neg_ok / neg_n, 4) if neg_n else None,
+            "reading_details": {"reading": scores, "paper": paper}}
+
+
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("instructions", help="instruction readout accuracy and speed")
     p.add_argument("--cost-model", help="synthetic cost-model .pt for fixture_frac "
@@ -196,7 +220,7 @@ def run(args: argparse.Namespace) -> int:
     from igprm.support import print_json_line
 
     result: dict[str, Any] = {}
-    steps = tqdm(total=7, desc="bench instructions", disable=not sys.stderr.isatty())
+    steps = tqdm(total=8, desc="bench instructions", disable=not sys.stderr.isatty())
     details = {}
     for env in ("synthetic", "indoor"):
         details[env] = readout(env)
@@ -219,11 +243,18 @@ def run(args: argparse.Namespace) -> int:
     steps.update()
     result["relevance_ms"] = relevance_ms(args.runs)
     steps.update()
+    reading = reading_figures(max(args.runs, 10))
+    details["reading"] = reading.pop("reading_details")
+    result.update(reading)
+    steps.update()
     steps.close()
     result["details"] = details
     for key in ("synthetic_unseen_acc", "indoor_unseen_acc", "negation_acc", "fixture_frac",
                 "embed_ms", "interpret_cold_s", "relevance_precision", "relevance_recall",
-                "ambiguous_recall", "clear_flagged_rate", "relevance_ms"):
+                "ambiguous_recall", "clear_flagged_rate", "relevance_ms", "reading_unseen_acc",
+                "reading_negation_acc", "reading_composite_acc", "reading_ms",
+                "reading_synthetic_unseen_acc", "reading_indoor_unseen_acc",
+                "reading_negation_unseen_acc"):
         print(f"{key}: {result[key]}")
     if args.json:
         print_json_line(result)
