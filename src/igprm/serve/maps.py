@@ -211,8 +211,9 @@ _FORMAT_SUFFIX = {"PPM": ".pgm", "PNG": ".png", "JPEG": ".jpg", "BMP": ".bmp", "
 
 
 def _safe_name(name: str, fmt: str) -> str:
-    """A plain file name for an upload, with a suffix Pillow's format agrees with."""
-    stem = _SAFE_NAME.sub("_", Path(name or "map").stem).strip("._") or "map"
+    """A plain file name for an upload (at most 100 characters before the suffix: file
+    systems refuse names past 255 bytes), with a suffix Pillow's format agrees with."""
+    stem = _SAFE_NAME.sub("_", Path(name or "map").stem).strip("._")[:100] or "map"
     suffix = Path(name or "").suffix.lower()
     from igprm.mapio import image_suffixes
 
@@ -246,10 +247,12 @@ def _read_upload(image: bytes, image_name: str, fmt: str, yaml_text: bytes | Non
 
 
 def _parse_yaml(text: bytes) -> dict[str, Any]:
+    from igprm.mapio import safe_load_yaml
+
     try:
-        meta = yaml.safe_load(text.decode("utf-8"))
+        meta = safe_load_yaml(text.decode("utf-8"))
     except (UnicodeDecodeError, yaml.YAMLError) as exc:
-        raise ApiError(400, "invalid_map", f"the map YAML cannot be parsed: {exc}") from None
+        raise ApiError(400, "invalid_map", f"the map YAML cannot be parsed: {' '.join(str(exc).split())[:300]}") from None
     if not isinstance(meta, dict):
         raise ApiError(400, "invalid_map", "the map YAML must be a mapping with image, resolution and origin")
     if "image" not in meta:

@@ -105,10 +105,12 @@ def _safe_name(name: str, fallback: str) -> str:
 def _rewrite_yaml(text: bytes, image: str | None, where: str) -> tuple[dict[str, Any], str]:
     """The parsed YAML of an upload and its kind: "regions", "labels", "names" or "keepout"
     (the ``image`` key pointed at the uploaded image when there is one)."""
+    from igprm.mapio import safe_load_yaml
+
     try:
-        doc = yaml.safe_load(text.decode("utf-8"))
+        doc = safe_load_yaml(text.decode("utf-8"))
     except (UnicodeDecodeError, yaml.YAMLError) as exc:
-        raise ApiError(400, "invalid_regions", f"{where}: malformed YAML: {exc}") from None
+        raise ApiError(400, "invalid_regions", f"{where}: malformed YAML: {' '.join(str(exc).split())[:300]}") from None
     if not isinstance(doc, dict):
         raise ApiError(400, "invalid_regions", f"{where}: not a regions file (expected a mapping with "
                                                "'regions', 'labels', 'names' or a keepout mask's 'image')")
