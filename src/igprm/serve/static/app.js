@@ -171,6 +171,8 @@ function renderPlaces() {
     chip.append(el("small", {}, `${fmt(r.area_m2, 0)} m²`));
     box.append(chip);
   });
+  box.append(el("a", { class: "geojson", href: `/api/regions/${encodeURIComponent(state.regions.id)}/regions.geojson`,
+    download: "" }, "regions (GeoJSON)"));
 }
 
 function insertPlace(name) {
@@ -511,6 +513,12 @@ function metricsNode(r) {
     ["roadmap cache", r.cached ? "hit" : "built now"],
     ["predict", `${fmt(t.predict_ms, 1)} ms`], ["build", `${fmt(t.build_ms, 1)} ms`], ["query", `${fmt(t.query_ms, 1)} ms`],
   ];
+  const p = r.places;
+  if (p) {
+    const list = (xs) => (xs && xs.length ? xs.join(", ") : "–");
+    if (p.avoid && p.avoid.length) rows.push(["kept out of", `${list(p.avoided)}${p.mode ? ` (${p.mode})` : ""}`]);
+    if (p.via && p.via.length) rows.push(["went through", list(p.visited)]);
+  }
   for (const [k, v] of rows) dl.append(el("dt", {}, k), el("dd", {}, v));
   return dl;
 }
