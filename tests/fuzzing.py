@@ -206,7 +206,16 @@ def _yaml_bomb(data: bytes, rng: random.Random) -> bytes:
 YAML_MUTATORS: tuple[Mutator, ...] = (_yaml_tree, _yaml_tree, _yaml_tree, _yaml_bomb)
 YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 YAML_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
-JSON_MUTATORS: tuple[Mutator, ...] = (_json_tree, _json_tree, _json_tree)
+def _json_bomb(data: bytes, rng: random.Random) -> bytes:
+    """Nest the document (or a value in it) tens of thousands of brackets deep."""
+    depth = rng.choice([1000, 50_000])
+    if rng.random() < 0.5:
+        return b"[" * depth + data + b"]" * depth
+    i = data.find(b":")
+    return data if i < 0 else data[:i + 1] + b"[" * depth + b"1" + b"]" * depth + b"," + data[i + 1:]
+
+
+JSON_MUTATORS: tuple[Mutator, ...] = (_json_tree, _json_tree, _json_tree, _json_bomb)
 
 
 # ------------------------------------------------------------------ image mutators

@@ -199,6 +199,8 @@ def _read_json(path: Path | Any, label: str) -> Any:
     except json.JSONDecodeError as exc:
         raise DatasetError(f"{label}: not valid JSON ({exc.msg} at line {exc.lineno}, "
                            f"column {exc.colno})") from exc
+    except RecursionError:
+        raise DatasetError(f"{label}: not valid JSON (nested too deeply)") from None
 
 
 def _check_text(text: Any, where: str) -> str:

@@ -185,6 +185,8 @@ def read_upload(files: Mapping[str, bytes], grid: Grid) -> tuple[Regions, str]:
             regions = load_regions(main, grid)
         except RegionError as exc:
             raise ApiError(400, "invalid_regions", _public(exc, folder)) from None
+        except RecursionError:  # JSON nested deeper than the parser's recursion limit
+            raise ApiError(400, "invalid_regions", f"{label}: malformed file: nested too deeply") from None
     return regions, _safe_name(label, "regions")
 
 
