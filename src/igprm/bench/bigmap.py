@@ -18,6 +18,13 @@ torch's allocations) and its cold start are its own:
   --instruction ... --out path.yaml --nav2-mask mask.yaml`` process, as the console script
   runs it (interpreter start, argument parsing, everything above, exit): the median of
   ``fresh_runs`` runs after one discarded warm-up run.
+* ``replan`` (scale 1 only, ``queries`` > 0): replanning on the prepared map, warm, in the
+  same process: ``query_ms`` the median wall time of :meth:`MapRoadmap.query` for
+  ``queries`` new start/goal pairs (seeded random free cells of the map's largest free
+  region; ``query_refined_ms`` the same with path refinement on, see
+  :mod:`igprm.planning.smoothing`), and ``sentence_ms`` the median time to prepare the same
+  loaded map for a new sentence (:data:`REPLAN_SENTENCES`, each once: reading, relevance,
+  resampling, cost prediction, roadmap), with the median of each stage.
 * ``torch_imported``: whether the measured process imported torch at all (it does not when
   the model's ONNX export beside its checkpoint is fresh, see :mod:`igprm.model.export`).
 
@@ -53,6 +60,12 @@ MAP_NAME = "willow-full-0.05"
 START, GOAL = (12.0, 40.0), (50.0, 8.0)
 INSTRUCTION = "keep a safe distance from the walls and avoid the steps"
 DEFAULT_SCALES = (0.5, 1.0, 2.0, 3.0, 4.0)
+#: New sentences the replanning measurement prepares the loaded map for, one after another.
+REPLAN_SENTENCES = ("keep the wheelchair away from every step", "walk quickly to the goal, I have legs",
+                    "move the wheeled robot carefully", "rush there, the legged robot can climb",
+                    "carefully take the wheelchair around the stairs", "hurry, the robot walks on legs")
+#: Default number of new start/goal pairs of the replanning measurement.
+DEFAULT_QUERIES = 20
 #: Measured fresh ``igprm plan`` processes (after one warm-up); their median is reported.
 DEFAULT_FRESH_RUNS = 3
 
@@ -91,7 +104,9 @@ def child_main(t0: float, spec_json: str) -> None:
     from igprm.model.resolve import resolve_model
 
     rm = warm.roadmap
+    replan = replanning(spec, rm) if spec.get("queries") else None
     print(json.dumps({
+        "replan": replan,
         "e2e_s": e2e, "import_s": imported - t0, "cold_call_s": e2e - (imported - t0), "warm_s": warm_s,
         "peak_mb": peak_mb, "success": bool(first.success and warm.success),
         "length_m": first.length_m if first.success else None,
@@ -103,6 +118,52 @@ def child_main(t0: float, spec_json: str) -> None:
         "cold_stages_ms": {k: round(v, 1) for k, v in first.timings.items()},
         "warm_stages_ms": {k: round(v, 1) for k, v in warm.timings.items()},
     }))
+
+
+def replanning(spec: dict[str, Any], prepared: Any) -> dict[str, Any]:
+    """The ``replan`` measurement of the module doc on a prepared (warm) map."""
+    from dataclasses import replace
+
+    from scipy import ndimage
+
+    from igprm.dropin.build import prepare
+    from igprm.dropin.inputs import load_planning_map
+    from igprm.dropin.options import PlanOptions
+
+    grid = prepared.grid
+    labels, count = ndimage.label(~grid.occupancy)
+    biggest = 1 + int(np.argmax(np.bincount(labels.ravel())[1:])) if count else 0
+    cells = np.argwhere(labels == biggest)
+    rng = np.random.default_rng(0)
+    pairs = cells[rng.integers(len(cells), size=(int(spec["queries"]), 2))]
+    times, refined, found = [], [], 0
+    smooth = replace(prepared, refine=True) if hasattr(prepared, "refine") else None
+    for a, b in pairs:
+        s, g = (float(a[1]) + 0.5, float(a[0]) + 0.5), (float(b[1]) + 0.5, float(b[0]) + 0.5)
+        t = time.perf_counter()
+        res = prepared.query(s, g, pixels=True)
+        times.append((time.perf_counter() - t) * 1e3)
+        found += bool(res.success)
+        if smooth is not None:
+            t = time.perf_counter()
+            smooth.query(s, g, pixels=True)
+            refined.append((time.perf_counter() - t) * 1e3)
+    loaded, kind, label = load_planning_map(spec["map"])
+    options = PlanOptions.make(force=True)
+    sentence_ms, stages = [], {}
+    for text in REPLAN_SENTENCES:
+        t = time.perf_counter()
+        new = prepare(loaded, kind, label, text, model=spec["model"], cost=None, options=options)
+        sentence_ms.append((time.perf_counter() - t) * 1e3)
+        for key, value in new.timings.items():
+            stages.setdefault(key, []).append(value)
+    return {"queries": len(times), "query_ms": float(np.median(times)), "query_ms_max": float(np.max(times)),
+            "query_found": found / max(len(times), 1),
+            "query_refined_ms": float(np.median(refined)) if refined else None,
+            "sentences": len(sentence_ms), "sentence_ms": float(np.median(sentence_ms)),
+            "sentence_ms_runs": [round(v, 1) for v in sentence_ms],
+            "sentence_stages_ms": {k: round(float(np.median(v)), 1) for k, v in stages.items()},
+            "nodes": prepared.roadmap.n_nodes if prepared.roadmap is not None else 0}
 
 
 def _indoor_scale() -> float:
@@ -213,7 +274,8 @@ def fresh_command_seconds(spec: dict[str, Any], runs: int, timeout: float, threa
 
 def run_bigmap_benchmark(*, scales: Sequence[float] = DEFAULT_SCALES, model: str | None = None,
                          instruction: str = INSTRUCTION, timeout: float = 600.0, threads: int | None = None,
-                         fresh_runs: int = DEFAULT_FRESH_RUNS, progress: bool = True) -> dict[str, Any]:
+                         fresh_runs: int = DEFAULT_FRESH_RUNS, queries: int = DEFAULT_QUERIES,
+                         progress: bool = True) -> dict[str, Any]:
     """End-to-end time and peak memory per map scale (module docstring).
 
     Returns:
@@ -222,6 +284,7 @@ def run_bigmap_benchmark(*, scales: Sequence[float] = DEFAULT_SCALES, model: str
         when scale 1 is not run or ``fresh_runs`` is 0) and ``"fresh_command_runs_s"``,
         ``"scales": [{"scale", "pixels", "e2e_s", "warm_s", "peak_mb", ...}]``,
         ``"warm_s_area_slope"`` (log-log slope of warm time against map area),
+        ``"replan"`` (scale 1's replanning measurement, None without scale 1 or queries),
         ``"model"``, ``"settings"``, ``"load_average"`` (before and after)}.
     """
     from tqdm.auto import tqdm
@@ -233,6 +296,8 @@ def run_bigmap_benchmark(*, scales: Sequence[float] = DEFAULT_SCALES, model: str
         raise ParameterError(f"threads must be a positive integer, got {threads!r}")
     if isinstance(fresh_runs, bool) or not isinstance(fresh_runs, int) or fresh_runs < 0:
         raise ParameterError(f"fresh_runs must be an integer >= 0, got {fresh_runs!r}")
+    if isinstance(queries, bool) or not isinstance(queries, int) or queries < 0:
+        raise ParameterError(f"queries must be an integer >= 0, got {queries!r}")
     load_before = [round(v, 2) for v in os.getloadavg()]
     scales = [float(s) for s in scales]
     if not scales or any(not (math.isfinite(s) and 0.05 <= s <= 8) for s in scales):
@@ -254,9 +319,9 @@ def run_bigmap_benchmark(*, scales: Sequence[float] = DEFAULT_SCALES, model: str
             out.mkdir()
             spec = {"map": str(path), "start": _free_near(path, (START[0] * factor, START[1] * factor)),
                     "goal": _free_near(path, (GOAL[0] * factor, GOAL[1] * factor)), "instruction": instruction,
-                    "model": model, "out": str(out)}
+                    "model": model, "out": str(out), "queries": queries if factor == 1.0 else 0}
             if not warmed:
-                _run_child(spec, timeout, threads)  # discarded: file cache, embedder export
+                _run_child({**spec, "queries": 0}, timeout, threads)  # discarded: file cache, embedder export
                 warmed = True
             row = _run_child(spec, timeout, threads)
             row = {"scale": factor, "pixels": row["width"] * row["height"], **row}
@@ -275,8 +340,9 @@ def run_bigmap_benchmark(*, scales: Sequence[float] = DEFAULT_SCALES, model: str
         "torch_imported": ref["torch_imported"], "map": MAP_NAME,
         "map_px": [ref["width"], ref["height"]], "success": all(r["success"] for r in rows),
         "scales": rows, "warm_s_area_slope": slope, "model": described,
+        "replan": next((r["replan"] for r in rows if r["scale"] == 1.0), None),
         "settings": {"instruction": instruction, "start": START, "goal": GOAL, "seed": 0,
-                     "threads": threads, "fresh_runs": fresh_runs, "cpus": os.cpu_count()},
+                     "threads": threads, "fresh_runs": fresh_runs, "queries": queries, "cpus": os.cpu_count()},
         "load_average": {"before": load_before, "after": [round(v, 2) for v in os.getloadavg()]},
     }
 
@@ -291,6 +357,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--fresh-runs", type=int, default=DEFAULT_FRESH_RUNS,
                    help=f"fresh 'igprm plan' processes timed on the scale-1 map, after one warm-up "
                         f"(default {DEFAULT_FRESH_RUNS}; 0 skips them)")
+    p.add_argument("--queries", type=int, default=DEFAULT_QUERIES,
+                   help=f"new start/goal pairs of the replanning measurement on the scale-1 map "
+                        f"(default {DEFAULT_QUERIES}; 0 skips it and the new-sentence timing)")
     p.add_argument("--json", action="store_true", help="print one JSON object as the last line")
     p.set_defaults(func=run)
 
@@ -304,7 +373,8 @@ def run(args: argparse.Namespace) -> int:
     except ValueError:
         raise ParameterError(f"--scales must be comma-separated numbers, got {args.scales!r}") from None
     report = run_bigmap_benchmark(scales=scales, model=args.model, instruction=args.instruction,
-                                  threads=args.threads, fresh_runs=args.fresh_runs, progress=not args.json)
+                                  threads=args.threads, fresh_runs=args.fresh_runs, queries=args.queries,
+                                  progress=not args.json)
     if args.json:
         print_json_line(report)
         return 0
@@ -318,6 +388,13 @@ def run(args: argparse.Namespace) -> int:
         runs = ", ".join(f"{v:.2f}" for v in report["fresh_command_runs_s"])
         print(f"fresh 'igprm plan' command at scale 1: {report['fresh_command_s']:.2f} s (median of {runs}); "
               f"torch imported: {report['torch_imported']}")
+    rp = report["replan"]
+    if rp is not None:
+        refined = f", {rp['query_refined_ms']:.1f} ms with refinement" if rp["query_refined_ms"] is not None else ""
+        print(f"replanning at scale 1 ({rp['nodes']} nodes): new start/goal {rp['query_ms']:.1f} ms median "
+              f"(max {rp['query_ms_max']:.1f}, {rp['queries']} pairs, found {rp['query_found']:.2f}){refined}; "
+              f"new sentence {rp['sentence_ms']:.0f} ms median over {rp['sentences']} "
+              f"(stages: {', '.join(f'{k} {v:g}' for k, v in rp['sentence_stages_ms'].items())})")
     if report["warm_s_area_slope"] is not None:
         print(f"warm time vs area, log-log slope: {report['warm_s_area_slope']:.2f}")
     return 0

@@ -225,6 +225,8 @@ class EdgeCost:
             :func:`~igprm.planning.collision.box_exits` (segments inside the boxes cross only
             free cells at ``base``).
         with_obstacles: whether ``clearance`` counts the obstacles of an occupancy too.
+        has_boxes: whether any cell of ``clearance`` has a box (``>= 1``); on a soft cost
+            map with no flat region none has, and box tests can be skipped.
     """
 
     flat: np.ndarray
@@ -234,6 +236,7 @@ class EdgeCost:
     step: float
     clearance: np.ndarray | None
     with_obstacles: bool = False
+    has_boxes: bool = True
 
     def extra(self, parts: Pieces) -> np.ndarray:
         """float64 (E,): the cell charges ``sum (cost - base) * max(len, step)`` per segment."""
@@ -293,7 +296,8 @@ def edge_cost(cost: np.ndarray, *, floor: float = DEFAULT_FLOOR, step: float = D
         if occupancy is not None:
             blocked |= occupancy
         clearance = blocked_clearance(blocked) if blocked.any() else np.full((h, w), np.inf)
-    return EdgeCost(flat, (h, w), base, float(floor), float(step), clearance, quick and occupancy is not None)
+    boxes = clearance is not None and bool(clearance.max() >= 1)
+    return EdgeCost(flat, (h, w), base, float(floor), float(step), clearance, quick and occupancy is not None, boxes)
 
 
 def edge_weights(p0: np.ndarray, p1: np.ndarray, cost: np.ndarray | None = None, *,

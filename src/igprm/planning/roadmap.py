@@ -286,7 +286,8 @@ def free_and_weights(occupancy: np.ndarray, maps: CollisionMaps, coster: EdgeCos
     peak = np.full(len(p0), coster.base) if peaks else None
     idx = np.arange(len(p0))
     q0, q1 = p0, p1
-    trims = next(rounds for size, rounds in _TRIMS_FROM if len(p0) >= size)
+    # No cell with a box (a soft cost map): the trims would leave every segment whole.
+    trims = next(rounds for size, rounds in _TRIMS_FROM if len(p0) >= size) if coster.has_boxes else 0
     for _ in range(trims):  # cut the boxes off both ends, then off what is left
         t_leave, t_back = box_exits(coster.clearance, q0, q1)
         left = np.flatnonzero(t_leave + t_back <= 1.0)

@@ -8,8 +8,9 @@ and refines paths on it; :func:`refine_path` is the one-call form.
   ``j`` by the straight segment ``i -> j`` where that segment is collision-free (the exact
   closed-square test of :mod:`igprm.planning.collision`) and its weight under the IG-PRM edge
   rule (:mod:`igprm.planning.edgecost`; the length without a cost map) is not above the
-  summed weights of the waypoints it replaces. Greedy, farthest ``j`` first, repeated until
-  nothing changes (at most :data:`SHORTCUT_PASSES` passes). Every step keeps the path free
+  summed weights of the waypoints it replaces. Greedy, farthest ``j`` first (among the
+  offsets of ``_LADDER``: every ``j`` up to 8 waypoints ahead, then a geometric ladder),
+  repeated until nothing changes (at most :data:`SHORTCUT_PASSES` passes). Every step keeps the path free
   and never raises its cost, so the result is free and costs at most what the input cost.
 * **Smoothing** (``smooth=True``, after shortcutting), two steps, each move checked:
 
@@ -46,10 +47,9 @@ log = logging.getLogger(__name__)
 
 #: Most greedy shortcut passes.
 SHORTCUT_PASSES = 4
-#: Paths up to this many points try every shortcut in one call; longer ones try the
-#: offsets of :data:`_LADDER` from each waypoint.
-_ALL_PAIRS = 160
-_LADDER = np.array([1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128, 192, 256, 384, 512])
+#: The shortcuts a pass tries from waypoint ``i``: to ``i + offset`` for these offsets (all
+#: of them up to 8 waypoints ahead, then a geometric ladder), in one vectorised call.
+_LADDER = np.array([2, 3, 4, 5, 6, 7, 8, 10, 12, 16, 20, 24, 32, 48, 64, 96, 128, 192, 256])
 #: Default clearance (px) the smoothing keeps from obstacle squares where it can.
 DEFAULT_CLEARANCE = 2.0
 #: Chaikin corner-cutting rounds of the smoothing.
@@ -99,6 +99,22 @@ class PathRefiner:
         peak = np.maximum.reduceat(vals, np.searchsorted(parts.seg, np.arange(len(p0))))
         return free, weight, peak
 
+    def _sampled_hit(self, p0: np.ndarray, p1: np.ndarray, spacing: float = 3.0) -> np.ndarray:
+        """bool (E,): segments with a point (sampled every ``spacing`` px, end points
+        included) in an obstacle cell; such a segment certainly collides (a cheap reject)."""
+        if len(p0) == 0:
+            return np.zeros(0, dtype=bool)
+        d = p1 - p0
+        count = np.ceil(np.hypot(d[:, 0], d[:, 1]) / spacing).astype(np.intp) + 1
+        seg = np.repeat(np.arange(len(p0)), count)
+        first = np.cumsum(count) - count
+        t = (np.arange(len(seg)) - first[seg]) / np.maximum(count - 1, 1)[seg]
+        pts = p0[seg] + t[:, None] * d[seg]
+        h, w = self.occupancy.shape
+        cols = np.clip(pts[:, 0].astype(np.intp), 0, w - 1)
+        rows = np.clip(pts[:, 1].astype(np.intp), 0, h - 1)
+        return np.bincount(seg, weights=self.occupancy[rows, cols], minlength=len(p0)) > 0
+
     def cost_of(self, path: Any) -> float:
         """The path's cost: the summed weights of its segments."""
         pts = _as_path(path)
@@ -119,12 +135,12 @@ class PathRefiner:
 
     def _shortcut_pass(self, pts: np.ndarray) -> np.ndarray:
         n = len(pts)
-        if n <= _ALL_PAIRS:
-            i, j = np.triu_indices(n, 2)
-        else:
-            i = np.repeat(np.arange(n - 1), len(_LADDER))
-            j = i + np.tile(_LADDER, n - 1)
-            i, j = i[(j < n) & (j > i + 1)], j[(j < n) & (j > i + 1)]
+        i = np.repeat(np.arange(n - 2), len(_LADDER))
+        j = i + np.tile(_LADDER, n - 2)
+        i, j = i[j < n], j[j < n]
+        # Candidates with a sample in an obstacle cell collide: drop them before the exact test.
+        keep = ~self._sampled_hit(pts[i], pts[j])
+        i, j = i[keep], j[keep]
         free, wt, _ = self.measure(np.concatenate([pts[:-1], pts[i]]), np.concatenate([pts[1:], pts[j]]))
         cum = np.concatenate([[0.0], np.cumsum(wt[:n - 1])])
         free, wij = free[n - 1:], wt[n - 1:]
