@@ -79,11 +79,12 @@ def _predict(model: Any, split: DatasetSplit, indices: Sequence[int], texts: Seq
 
     costs: dict[int, np.ndarray] = {}
     ms: dict[int, float] = {}
+    scale = float(getattr(model, "pixel_scale", 1.0))  # instances are at their model's working scale
     with tqdm(total=len(indices), desc="predict costs", unit="inst", disable=not progress, file=sys.stderr) as bar:
         for start in range(0, len(indices), PREDICT_CHUNK):
             chunk = list(indices[start:start + PREDICT_CHUNK])
             t0 = time.perf_counter()
-            out = model.predict_batch([instance_grid(split, i) for i in chunk], [texts[i] for i in chunk])
+            out = model.predict_batch([instance_grid(split, i, scale) for i in chunk], [texts[i] for i in chunk])
             each = (time.perf_counter() - t0) * 1e3 / len(chunk)
             for i, cost in zip(chunk, out):
                 costs[i], ms[i] = cost, each
@@ -262,7 +263,7 @@ def evaluate(data: str | Path | DatasetSplit, out: str | Path, *, split: str = "
 
     from igprm.experiments.timing import machine_info
 
-    sets = summ.instruction_sets(custom, env == "indoor")
+    sets = summ.instruction_sets(custom, env in ("indoor", "building"), readings=env == "building")
     result = {
         "format": FORMAT, "format_version": FORMAT_VERSION, "env": env, "split": ds.split,
         "methods": list(methods), "nodes": {m: [str(k) for k in keys[m]] for m in methods},

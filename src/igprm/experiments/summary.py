@@ -18,8 +18,10 @@ resample instances, the independent unit; a set without instances has ``n`` 0 an
 metrics.
 
 Instruction sets of an instance: its ``instruction_set`` (``seen``/``unseen`` from the
-dataset, or ``custom`` under ``--instructions``), ``all``, and for indoor data
-``unseen_building`` or ``seen_building``.
+dataset, or ``custom`` under ``--instructions``), ``all``, and for indoor and building data
+``unseen_building`` or ``seen_building``. Building data (intents are reading keys) adds one
+set per said field value (``passage=wide``, ``pace=careful``, ``robot=legged``, ...) and
+``single`` (one field said), ``composite`` (two or more) or ``nothing_said`` ("none").
 """
 
 from __future__ import annotations
@@ -30,23 +32,39 @@ from collections import defaultdict
 from typing import Any, Iterable, Sequence
 
 from igprm.experiments.ci import CI_LEVEL, N_RESAMPLES, mean_ci
+from igprm.reading.fields import FIELD_VALUES, parse_reading_key
 
 #: Metrics averaged per set, each with a confidence interval.
 METRICS: tuple[str, ...] = ("success", "spl", "dtw", "ndtw")
 #: Bounds of each metric (for the normal-approximation interval).
 BOUNDS: dict[str, tuple[float, float]] = {"success": (0.0, 1.0), "spl": (0.0, 1.0), "ndtw": (0.0, 1.0),
                                           "dtw": (0.0, math.inf)}
+#: The sets of the building environment's readings (module docstring).
+READING_SETS: tuple[str, ...] = (*(f"{f}={v}" for f, vals in FIELD_VALUES.items() for v in vals),
+                                 "single", "composite", "nothing_said")
 #: Every instruction set name, in report order.
-ALL_SETS: tuple[str, ...] = ("seen", "unseen", "custom", "all", "seen_building", "unseen_building")
+ALL_SETS: tuple[str, ...] = ("seen", "unseen", "custom", "all", "seen_building", "unseen_building",
+                             *READING_SETS)
 
 
-def instruction_sets(custom: bool, buildings: bool) -> tuple[str, ...]:
-    """The sets a run reports: seen/unseen (or custom), all, and the building sets for indoor."""
+def instruction_sets(custom: bool, buildings: bool, readings: bool = False) -> tuple[str, ...]:
+    """The sets a run reports: seen/unseen (or custom), all, the building sets (indoor and
+    building data) and the reading sets (building data)."""
     sets = ["custom"] if custom else ["seen", "unseen"]
     sets.append("all")
     if buildings:
         sets += ["seen_building", "unseen_building"]
+    if readings:
+        sets += list(READING_SETS)
     return tuple(sets)
+
+
+def reading_sets(key: str) -> list[str]:
+    """The reading sets of a reading key: "wide+careful" -> passage=wide, pace=careful, composite."""
+    fields = parse_reading_key(key)
+    said = [f"{f}={v}" for f, v in fields.items() if v is not None]
+    kind = "nothing_said" if not said else ("single" if len(said) == 1 else "composite")
+    return [*said, kind]
 
 
 def sets_of(row: dict[str, Any]) -> list[str]:
@@ -56,6 +74,8 @@ def sets_of(row: dict[str, Any]) -> list[str]:
         out.append("unseen_building")
     elif row.get("unseen_building") is False:
         out.append("seen_building")
+    if row.get("env") == "building":
+        out += reading_sets(str(row["intent"]))
     return out
 
 

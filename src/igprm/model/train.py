@@ -48,9 +48,10 @@ BEST, LAST, HISTORY = "best.pt", "last.pt", "history.json"
 _SETTING_DEFAULTS = {"projection": "gaussian", "resample_instructions": False, "condition": "text", "derived": {}}
 #: Settings an environment implies when the caller leaves them at None: the building model
 #: is conditioned on the label's structured reading, reads a missing step layer as flat
-#: floor and derives a clearance channel (16 px = 1.6 m at its 0.1 m/px scale).
+#: floor and derives a clearance channel (8 px = 0.8 m at its 0.1 m/px scale: every rule threshold
+#: is below 0.8 m).
 ENV_DEFAULTS: dict[str, dict[str, Any]] = {
-    "building": {"condition": "label", "missing_layers": "zeros", "derived": {"clearance_px": 16},
+    "building": {"condition": "label", "missing_layers": "zeros", "derived": {"clearance_px": 8},
                  "embedder": "reading", "projection": "identity"},
 }
 CONDITIONS = ("text", "label")
@@ -299,8 +300,9 @@ def train(train_split: Any, val_split: Any, *, out_dir: str | Path, backbone: st
         missing_layers: recorded for prediction: "error" or "zeros" (see
             :mod:`igprm.model.channels`).
         ``embedder``, ``projection``, ``condition``, ``derived`` and ``missing_layers`` left
-        at None (or the defaults "minilm"/"gaussian") take the environment's
-        :data:`ENV_DEFAULTS` (the building model: label, reading, identity, clearance 16 px,
+        at None (or at the paper's defaults "minilm" and "gaussian" with d = 128) take the
+        environment's
+        :data:`ENV_DEFAULTS` (the building model: label, reading, identity, clearance 8 px,
         zeros), else the paper's settings.
 
     Raises:
@@ -312,7 +314,8 @@ def train(train_split: Any, val_split: Any, *, out_dir: str | Path, backbone: st
     implied = ENV_DEFAULTS.get(str(env_of), {})
     if embedder == "minilm" and "embedder" in implied:
         embedder = implied["embedder"]
-    projection = projection or implied.get("projection", "gaussian")
+    if projection is None or (projection == "gaussian" and embed_dim == 128):  # the paper's defaults
+        projection = implied.get("projection", "gaussian")
     condition = condition or implied.get("condition", "text")
     derived = dict(implied.get("derived", {}) if derived is None else derived)
     missing_layers = missing_layers or implied.get("missing_layers", "error")
