@@ -114,7 +114,8 @@ def reading_sentences() -> tuple[dict[tuple[str, str], list[str]], dict[str, Any
 
     Reads ``igprm/instructions/data/reading_seen.json`` and ``reading_unseen.json`` when
     present: a list of (or ``{"sentences": [...]}`` holding) objects with ``text`` and the
-    fields either under ``reading`` or at the top level. A key without a sentence falls back
+    fields either under ``reading`` or at the top level; sentences naming places (``avoid``,
+    ``via``) are left out, as building instances have no named places. A key without a sentence falls back
     to the key itself (see :func:`plan_split`); the label, not the text, conditions training.
     """
     from importlib import resources
@@ -138,6 +139,8 @@ def reading_sentences() -> tuple[dict[tuple[str, str], list[str]], dict[str, Any
             if not isinstance(item, dict) or not isinstance(item.get("text"), str):
                 continue
             fields = item.get("reading") if isinstance(item.get("reading"), dict) else item
+            if fields.get("avoid") or fields.get("via"):
+                continue  # building instances name no places
             try:
                 key = reading_key(fields)
             except IgprmError:
