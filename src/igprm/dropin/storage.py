@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from igprm.dropin.inputs import load_planning_map
+from igprm.dropin.places import PlaceLayout, PlaceRequest, blocked_grid
 from igprm.dropin.prepared import MapRoadmap
 from igprm.errors import MapError, ParameterError
 from igprm.grid import Grid
@@ -58,7 +59,7 @@ def save_map_roadmap(prepared: Any, path: PathLike) -> Path:
     rm = prepared.roadmap
     if rm is None:
         raise ParameterError(f"planner {prepared.planner!r} builds no roadmap to save; use 'igprm' or 'prm'")
-    grid: Grid = prepared.grid
+    grid: Grid = prepared.loaded_grid
     meta = {
         "format": FORMAT, "format_version": FORMAT_VERSION, "igprm_version": __version__,
         "map_hash": prepared.map_hash, "map_shape": list(grid.shape), "resolution": grid.resolution,
@@ -67,7 +68,8 @@ def save_map_roadmap(prepared: Any, path: PathLike) -> Path:
         "policy": rm.policy, "seed": prepared.seed, "nodes": prepared.nodes, "k": rm.k, "radius": rm.radius,
         "floor": rm.floor, "step": rm.step, "down": prepared.resampling.down, "up": prepared.resampling.up,
         "default_pixels": bool(prepared.default_pixels), "build_ms": rm.build_ms,
-        "build_timings": dict(prepared.timings),
+        "build_timings": dict(prepared.timings), "refine": bool(prepared.refine),
+        "notes": list(prepared.notes), "interpretation": prepared.interpretation,
     }
     arrays: dict[str, np.ndarray] = {
         "meta": np.array(json.dumps(meta)),
@@ -76,6 +78,14 @@ def save_map_roadmap(prepared: Any, path: PathLike) -> Path:
     }
     if prepared.cost is not None:
         arrays["cost"] = prepared.cost
+    layout_ = prepared.places
+    if layout_ is not None:
+        names = list(layout_.masks)
+        meta["places"] = {"avoid": list(layout_.request.avoid), "via": list(layout_.request.via),
+                          "ordered": layout_.request.ordered, "mode": layout_.mode, "names": names,
+                          "via_points": {k: [float(v[0]), float(v[1])] for k, v in layout_.via_points.items()}}
+        for i, name in enumerate(names):
+            arrays[f"place_{i}"] = np.packbits(layout_.masks[name], axis=1)
     out.parent.mkdir(parents=True, exist_ok=True)
     with open(out, "wb") as fh:
         np.savez_compressed(fh, **arrays)
@@ -109,6 +119,43 @@ def _read(path: Path) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     if missing:
         raise ParameterError(f"{path}: roadmap file lacks {', '.join(missing)}")
     return meta, arrays
+
+
+def _places(doc: Any, arrays: dict[str, np.ndarray], shape: tuple[int, int]) -> PlaceLayout | None:
+    """The :class:`PlaceLayout` stored by :func:`save_map_roadmap` (None without one)."""
+    if doc is None:
+        return None
+    h, w = shape
+    masks = {}
+    for i, name in enumerate(doc["names"]):
+        packed = arrays[f"place_{i}"]
+        if packed.dtype != np.uint8 or packed.shape != (h, (w + 7) // 8):
+            raise ValueError(f"place mask {i} has shape {packed.shape}, expected {(h, (w + 7) // 8)}")
+        masks[str(name)] = np.unpackbits(packed, axis=1, count=w).astype(bool)
+    request = PlaceRequest(tuple(doc["avoid"]), tuple(doc["via"]), bool(doc["ordered"]))
+    missing = [n for n in request.avoid + request.via if n not in masks]
+    if missing or doc["mode"] not in ("none", "impassable", "penalised"):
+        raise ValueError("place records do not match their masks")
+    points = {str(k): np.asarray(v, dtype=np.float64).reshape(2) for k, v in doc["via_points"].items()}
+    return PlaceLayout(request, masks, str(doc["mode"]), points)
+
+
+def _check_arrays(arrays: dict[str, np.ndarray], working_shape: tuple[int, int]) -> None:
+    """ValueError unless the roadmap's points lie on the working map, its edges are integer
+    indices and its weights finite and >= 0 (a damaged file could load and then fail in
+    the first query)."""
+    points, edges, weights = arrays["points"], arrays["edges"], arrays["weights"]
+    if points.dtype.kind not in "fiu" or weights.dtype.kind not in "fiu" or edges.dtype.kind not in "iu":
+        raise ValueError(f"points, edges and weights must be numbers, got {points.dtype}, {edges.dtype}, "
+                         f"{weights.dtype}")
+    if not np.isfinite(points).all() or not np.isfinite(weights).all():
+        raise ValueError("roadmap points and edge weights must be finite")
+    if (weights < 0).any():
+        raise ValueError("roadmap edge weights must be >= 0")
+    h, w = working_shape
+    if points.ndim == 2 and points.shape[1] == 2 and points.size and (
+            (points < 0).any() or (points[:, 0] >= w).any() or (points[:, 1] >= h).any()):
+        raise ValueError(f"roadmap points must lie on the {w}x{h} px working map")
 
 
 def _describe(grid: Grid, digest: str) -> str:
@@ -146,7 +193,12 @@ def load_map_roadmap(path: PathLike, *, map: Any = None) -> Any:
         rs = Resampling(down=int(meta["down"]), up=int(meta["up"]))
         cost = arrays.get("cost")
         working_shape = rs.working_shape(grid.shape)
-        working = resample_grid(grid, rs)
+        layout_ = _places(meta.get("places"), arrays, (h, w))
+        plan_grid = grid
+        if layout_ is not None and layout_.mode == "impassable":
+            plan_grid = blocked_grid(grid, layout_.avoid_mask())
+        working = resample_grid(plan_grid, rs)
+        _check_arrays(arrays, working_shape)
         k, radius = meta["k"], meta["radius"]
         if k is not None and (isinstance(k, bool) or not isinstance(k, int) or k < 1):
             raise ValueError(f"'k' must be a positive integer or null, got {k!r}")
@@ -157,12 +209,15 @@ def load_map_roadmap(path: PathLike, *, map: Any = None) -> Any:
                           float(meta["floor"]), float(meta["step"]), float(meta.get("build_ms", 0.0)))
         if roadmap.occupancy.shape != working_shape:
             raise ValueError("working map shape mismatch")
-        prepared = MapRoadmap(grid=grid, resampling=rs, cost=cost, roadmap=roadmap, planner=meta["planner"],
+        prepared = MapRoadmap(grid=plan_grid, resampling=rs, cost=cost, roadmap=roadmap, planner=meta["planner"],
                               map_hash=digest, instruction=meta.get("instruction"), model_name=meta.get("model"),
                               model_hash=meta.get("model_hash"), cost_source=meta.get("cost_source"),
                               default_pixels=bool(meta.get("default_pixels", False)),
                               seed=int(meta.get("seed", 0)), nodes=int(meta.get("nodes", roadmap.n_nodes)),
-                              timings={}, working=working)
+                              timings={}, working=working, refine=bool(meta.get("refine", False)),
+                              notes=[str(n) for n in meta.get("notes", [])],
+                              interpretation=meta.get("interpretation"), places=layout_,
+                              base_grid=grid if plan_grid is not grid else None)
     except MapError:
         raise
     except (KeyError, TypeError, ValueError, IndexError, ArithmeticError) as exc:
