@@ -11,22 +11,22 @@ import sys
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     from igprm.dataset import DEFAULT_COUNTS
-    from igprm.envs import ENVS
+    from igprm.envs import ALL_ENVS
 
     p = subparsers.add_parser("dataset", help="build or inspect datasets of planning instances")
     sub = p.add_subparsers(dest="dataset_command", metavar="ACTION")
     sub.required = True
 
     b = sub.add_parser("build", help="generate train/val/test instances with expert costs and ground-truth paths")
-    b.add_argument("--env", required=True, choices=ENVS, help="environment")
+    b.add_argument("--env", required=True, choices=ALL_ENVS, help="environment")
     b.add_argument("--out", required=True, help="output folder (split .npz files and manifest.json)")
     b.add_argument("--seed", type=int, default=0, help="dataset seed (default 0); same seed, same arrays")
     for split, n in DEFAULT_COUNTS.items():
         b.add_argument(f"--{split}", type=int, default=n, metavar="N",
                        help=f"{split} instances (default {n})")
-    b.add_argument("--maps", help="indoor only: folder of map_server YAMLs (default: the bundled maps)")
+    b.add_argument("--maps", help="indoor and building: folder of map_server YAMLs (default: the bundled maps)")
     b.add_argument("--holdout", action="append", metavar="BUILDING",
-                   help="indoor only: building held out of train/val (repeatable; default cic)")
+                   help="indoor and building: building held out of train/val (repeatable; default cic)")
     b.add_argument("--corpus", choices=("paper", "extended"), default="extended",
                    help="instruction corpus (default extended)")
     b.add_argument("--jobs", type=int, default=1, help="parallel worker processes (-1: all cores; default 1)")

@@ -16,7 +16,7 @@ import argparse
 import sys
 
 from igprm.support import parse_int_list
-from igprm.envs import ENVS
+from igprm.envs import ALL_ENVS
 from igprm.support import positive_int
 
 
@@ -46,7 +46,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         description="Run every method on every test instance at each node count with K roadmap seeds; "
                     "write OUT/rows.csv, OUT/summary.json and OUT/nodes.png. A re-run skips finished "
                     "queries (OUT/rows.jsonl).")
-    p.add_argument("--env", choices=ENVS, help="environment (required for the sweep)")
+    p.add_argument("--env", choices=ALL_ENVS, help="environment (required for the sweep)")
     p.add_argument("--data", metavar="DIR", help="dataset folder (default: built from seed 0 and cached)")
     p.add_argument("--corpus", default="extended", choices=("extended", "paper"),
                    help="corpus of the default dataset when --data is not given (extended)")
@@ -78,7 +78,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     f.set_defaults(func=run_figures)
 
     q = sub.add_parser("qualitative", help="IG-PRM vs PRM panels on a few test instances")
-    q.add_argument("--env", required=True, choices=ENVS)
+    q.add_argument("--env", required=True, choices=ALL_ENVS)
     q.add_argument("--data", metavar="DIR", help="dataset folder (default: built from seed 0 and cached)")
     q.add_argument("--model", metavar="NAME|PATH", help="bundled model name or checkpoint (default: the env's)")
     q.add_argument("--indices", type=parse_int_list, default=None,

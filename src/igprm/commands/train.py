@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from igprm.envs import ENVS
+from igprm.envs import ALL_ENVS
 from igprm.support import positive_int
 
 
@@ -38,7 +38,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         description="Train on DATA/train.npz, keep the checkpoint with the lowest loss on DATA/val.npz. "
                     "Writes OUT/best.pt, OUT/last.pt (for resuming) and OUT/history.json; re-running "
                     "the same command resumes, a finished run does nothing.")
-    p.add_argument("--env", required=True, choices=ENVS, help="environment the dataset must be of")
+    p.add_argument("--env", required=True, choices=ALL_ENVS, help="environment the dataset must be of")
     p.add_argument("--data", required=True, metavar="DIR", help="dataset folder (igprm dataset)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--backbone", default=None, metavar="NAME",

@@ -14,13 +14,17 @@ INTENTS: dict[str, tuple[str, ...]] = {
     "building": all_reading_keys(),
 }
 
-ENVS: tuple[str, ...] = tuple(INTENTS)
+#: The paper's environments: each has sentence corpora, an intent reader and a relevance
+#: calibration (code that needs those iterates over these).
+ENVS: tuple[str, ...] = ("synthetic", "indoor")
+#: Every environment, the building environment included (datasets, training, evaluation).
+ALL_ENVS: tuple[str, ...] = tuple(INTENTS)
 
 
 def check_env(env: str) -> str:
     """Return ``env`` if it names an environment, else raise :class:`DatasetError`."""
     if env not in INTENTS:
-        raise DatasetError(f"unknown environment {env!r}; expected one of {', '.join(ENVS)}")
+        raise DatasetError(f"unknown environment {env!r}; expected one of {', '.join(ALL_ENVS)}")
     return env
 
 
