@@ -36,7 +36,7 @@ from igprm.planning.repair import REPAIR_LEVEL, Join, find_bridges, join_by_grid
 
 #: The repair passes of an IG-PRM roadmap: the cheap region, then the free space.
 REPAIR_LEVELS: tuple[float | None, ...] = (REPAIR_LEVEL,)
-from igprm.planning.sampling import DEFAULT_EPS, sample_nodes
+from igprm.planning.sampling import DEFAULT_EPS, bridge_nodes, sample_nodes
 
 log = logging.getLogger(__name__)
 
@@ -450,7 +450,7 @@ def build_roadmap(occupancy: np.ndarray | Grid, cost: np.ndarray | None = None, 
                   policy: str = "igprm", seed: int | np.random.Generator = 0, k: int | None = DEFAULT_K,
                   radius: float | None = DEFAULT_RADIUS, uniform_fraction: float = DEFAULT_UNIFORM_FRACTION,
                   floor: float = DEFAULT_FLOOR, step: float = DEFAULT_STEP, eps: float = DEFAULT_EPS,
-                  repair: bool | None = None) -> Roadmap:
+                  repair: bool | None = None, bridge_fraction: float = 0.0) -> Roadmap:
     """Build a PRM ("prm": uniform nodes, length weights; ``cost`` ignored) or an IG-PRM
     ("igprm": cost-biased nodes, cost edge weights; ``cost`` required) roadmap.
 
@@ -461,7 +461,9 @@ def build_roadmap(occupancy: np.ndarray | Grid, cost: np.ndarray | None = None, 
     (:mod:`igprm.planning.edgecost`); ``eps``: sampling weight 1 / (cost + eps);
     ``repair``: bridge roadmap components that share a free region
     (:mod:`igprm.planning.repair`, within the node budget); None: on for "igprm", off for
-    "prm" (the paper's uniform baseline).
+    "prm" (the paper's uniform baseline); ``bridge_fraction``: share of the nodes placed by
+    the bridge test (:func:`igprm.planning.sampling.bridge_nodes`, narrow passages; the
+    rest, and any the test does not find, by the policy's sampling).
     """
     t0 = time.perf_counter()
     occ = as_occupancy(occupancy)
@@ -488,7 +490,14 @@ def build_roadmap(occupancy: np.ndarray | Grid, cost: np.ndarray | None = None, 
         raise ParameterError(f"repair must be True, False or None, got {repair!r}")
     rng = make_rng(seed)
 
-    points = sample_nodes(occ, nodes, rng, cost_map, uniform_fraction=float(uniform_fraction), eps=eps)
+    if not isinstance(bridge_fraction, (int, float, np.number)) or not 0 <= bridge_fraction <= 1:
+        raise ParameterError(f"bridge_fraction must lie in [0, 1], got {bridge_fraction!r}")
+    n_bridge = int(round(float(bridge_fraction) * nodes))
+    bridges = bridge_nodes(occ, n_bridge, rng) if n_bridge else np.zeros((0, 2))
+    points = sample_nodes(occ, nodes - len(bridges), rng, cost_map, uniform_fraction=float(uniform_fraction),
+                          eps=eps)
+    if len(bridges):
+        points = np.concatenate([points, bridges])
     tree = _tree(points)
     pairs = neighbour_pairs(points, k, radius, tree)
     p0, p1 = points[pairs[:, 0]], points[pairs[:, 1]]

@@ -129,3 +129,39 @@ def sample_nodes(occupancy: np.ndarray, n: int, rng: np.random.Generator,
     pick = _pick(np.ones(len(free_idx)) if weights is None else weights, u)
     rows, cols = np.divmod(free_idx[pick], occupancy.shape[1])
     return np.stack([cols + offsets[:, 0], rows + offsets[:, 1]], axis=1)
+
+
+#: Standard deviation (px) of the bridge test's second point.
+DEFAULT_BRIDGE_SIGMA = 2.0
+#: Candidate pairs drawn per wanted bridge node (one round).
+_BRIDGE_OVERSAMPLE = 24
+
+
+def bridge_nodes(occupancy: np.ndarray, n: int, rng: np.random.Generator, *,
+                 sigma: float = DEFAULT_BRIDGE_SIGMA) -> np.ndarray:
+    """Up to ``n`` narrow-passage points (x, y) by the bridge test (Hsu et al., 2003),
+    float64 (M, 2), M <= n.
+
+    A candidate is the midpoint of a point ``a`` uniform over the obstacle cells and
+    ``b = a + N(0, sigma^2 I)``: kept when ``a`` and ``b`` both lie in obstacle cells on the
+    map and the midpoint in a free cell, i.e. across a gap between two obstacles (a door,
+    a corridor) about ``sigma`` to ``2 sigma`` px wide. One round of ``24 n`` candidates,
+    the first ``n`` kept in draw order; deterministic given the state of ``rng``.
+    """
+    if not isinstance(sigma, (int, float, np.number)) or not (np.isfinite(sigma) and sigma > 0):
+        raise ParameterError(f"bridge sigma must be a positive number of px, got {sigma!r}")
+    h, w = occupancy.shape
+    blocked = np.flatnonzero(occupancy.ravel())
+    if n <= 0 or len(blocked) == 0 or occupancy.all():
+        return np.zeros((0, 2))
+    m = _BRIDGE_OVERSAMPLE * n
+    cell = blocked[rng.integers(len(blocked), size=m)]
+    rows, cols = np.divmod(cell, w)
+    a = np.stack([cols + rng.random(m), rows + rng.random(m)], axis=1)
+    b = a + rng.normal(0.0, sigma, size=(m, 2))
+    mid = (a + b) / 2.0
+    on = (b[:, 0] >= 0) & (b[:, 0] < w) & (b[:, 1] >= 0) & (b[:, 1] < h)
+    bi = np.where(on[:, None], b, 0.0).astype(np.intp)
+    mi = np.where(on[:, None], mid, 0.0).astype(np.intp)
+    ok = on & occupancy[bi[:, 1], bi[:, 0]] & ~occupancy[mi[:, 1], mi[:, 0]]
+    return mid[ok][:n]
