@@ -15,7 +15,7 @@ from igprm.planning.roadmap import build_roadmap
 
 PLANNERS: tuple[str, ...] = ("igprm", "prm", "astar")
 #: Keyword arguments :func:`plan` passes on to :func:`build_roadmap`.
-ROADMAP_OPTIONS = frozenset({"k", "radius", "uniform_fraction", "floor", "step", "eps"})
+ROADMAP_OPTIONS = frozenset({"k", "radius", "uniform_fraction", "floor", "step", "eps", "repair", "bridge_fraction"})
 
 
 def plan(grid_or_occupancy: Grid | np.ndarray, start: Any, goal: Any, *, cost: np.ndarray | None = None,
@@ -26,7 +26,8 @@ def plan(grid_or_occupancy: Grid | np.ndarray, start: Any, goal: Any, *, cost: n
     ``planner``: "igprm" (cost-biased roadmap, needs ``cost``), "prm" (uniform roadmap,
     length weights) or "astar" (8-connected grid A*; ``nodes`` and ``seed`` unused, only
     ``floor`` is accepted in ``roadmap_kwargs``). Other keyword arguments go to
-    :func:`igprm.planning.roadmap.build_roadmap` (k, radius, uniform_fraction, floor, step, eps).
+    :func:`igprm.planning.roadmap.build_roadmap` (k, radius, uniform_fraction, floor, step, eps,
+    repair, bridge_fraction).
     """
     if planner not in PLANNERS:
         raise ParameterError(f"unknown planner {planner!r}; expected one of {', '.join(PLANNERS)}")

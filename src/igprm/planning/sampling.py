@@ -134,7 +134,7 @@ def sample_nodes(occupancy: np.ndarray, n: int, rng: np.random.Generator,
 #: Standard deviation (px) of the bridge test's second point.
 DEFAULT_BRIDGE_SIGMA = 2.0
 #: Candidate pairs drawn per wanted bridge node (one round).
-_BRIDGE_OVERSAMPLE = 24
+_BRIDGE_OVERSAMPLE = 200
 
 
 def bridge_nodes(occupancy: np.ndarray, n: int, rng: np.random.Generator, *,
@@ -145,7 +145,7 @@ def bridge_nodes(occupancy: np.ndarray, n: int, rng: np.random.Generator, *,
     A candidate is the midpoint of a point ``a`` uniform over the obstacle cells and
     ``b = a + N(0, sigma^2 I)``: kept when ``a`` and ``b`` both lie in obstacle cells on the
     map and the midpoint in a free cell, i.e. across a gap between two obstacles (a door,
-    a corridor) about ``sigma`` to ``2 sigma`` px wide. One round of ``24 n`` candidates,
+    a corridor) about ``sigma`` to ``2 sigma`` px wide. One round of ``200 n`` candidates,
     the first ``n`` kept in draw order; deterministic given the state of ``rng``.
     """
     if not isinstance(sigma, (int, float, np.number)) or not (np.isfinite(sigma) and sigma > 0):
