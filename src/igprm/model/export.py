@@ -235,3 +235,36 @@ def export_bundled(names: Sequence[str] | None = None) -> list[Path]:
         raise ModelError(f"no bundled cost model named {', '.join(map(repr, unknown))}; "
                          f"available: {', '.join(have) or 'none'}")
     return [export_onnx(have[name]) for name in wanted]
+
+
+#: Suffix and format of the plain-JSON description written beside a checkpoint.
+CONFIG_SUFFIX, CONFIG_FORMAT = ".json", "igprm.costmodel-config"
+
+
+def export_config(checkpoint: str | Path, out: str | Path | None = None) -> Path:
+    """Write ``<checkpoint>.json`` (or ``out``): the network config, embedder, data
+    (environment, intents, pixel scale, conditioning), training summary and projection
+    shape of a checkpoint, plus its SHA-256, as plain JSON readable without torch.
+
+    Raises:
+        ModelError: unreadable checkpoint.
+        ParameterError: ``out`` does not end in ``.json``.
+    """
+    from igprm.model.checkpoint import from_storable, read_checkpoint
+
+    src = Path(checkpoint)
+    target = Path(out) if out is not None else src.with_suffix(CONFIG_SUFFIX)
+    if target.suffix != CONFIG_SUFFIX:
+        raise ParameterError(f"the config must be a {CONFIG_SUFFIX} file, got {str(target)!r}")
+    payload = read_checkpoint(src)
+    projection = from_storable(dict(payload["projection"]))
+    doc = {
+        "format": CONFIG_FORMAT,
+        **{key: _jsonable(from_storable(payload[key])) for key in _SECTIONS},
+        "projection": {k: _jsonable(projection[k]) for k in ("kind", "input_dim", "output_dim", "seed")
+                       if k in projection},
+        "source_sha256": file_sha256(src), "source_name": src.name,
+    }
+    atomic_write(target, (json.dumps(doc, indent=2, sort_keys=True) + "\n").encode("utf-8"))
+    logger.info("wrote %s from %s", target, src)
+    return target
