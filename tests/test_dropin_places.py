@@ -142,3 +142,55 @@ def test_via_point_lies_inside_and_free():
     assert mask[int(y), int(x)] and free[int(y), int(x)]
     with pytest.raises(RegionError, match="no free cell"):
         via_point(mask, np.zeros_like(free), "r")
+
+
+def test_a_saved_roadmap_keeps_its_places(tmp_path, fixture):
+    from igprm.dropin import load_map_roadmap, save_map_roadmap
+
+    grid, masks, regions = fixture
+    built = build_map_roadmap(grid, "avoid the kitchen", regions=regions, nodes=400, seed=2, cost_source="expert")
+    loaded = load_map_roadmap(save_map_roadmap(built, tmp_path / "rm.npz"))
+    a, b = built.query(START, GOAL, pixels=True), loaded.query(START, GOAL, pixels=True)
+    assert a.success and b.success and np.allclose(a.path_pixels, b.path_pixels)
+    assert b.places == a.places and not b.places["entered"]["kitchen"]
+
+
+def test_cli_plan_with_regions_writes_keepout_and_geojson(tmp_path, fixture, capsys):
+    import json
+
+    from igprm.cli import main
+    from igprm.mapio import load_map, save_map
+    from igprm.regions import save_regions
+
+    grid, masks, regions = fixture
+    save_map(grid, tmp_path / "m.yaml")
+    mp = load_map(tmp_path / "m.yaml")
+    assert np.array_equal(mp.occupancy, grid.occupancy)
+    save_regions(regions, tmp_path / "rooms.yaml")
+    s, g = grid.pixel_to_world(np.array([START, GOAL]))
+    code = main(["plan", "--map", str(tmp_path / "m.yaml"), "--regions", str(tmp_path / "rooms.yaml"),
+                 "--instruction", "please stay out of the kitchen", "--start", f"{s[0]},{s[1]}",
+                 "--goal", f"{g[0]},{g[1]}", "--planner", "astar", "--cost-source", "expert",
+                 "--keepout", str(tmp_path / "keepout.yaml"), "--regions-geojson", str(tmp_path / "r.geojson")])
+    out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert code == 0 and out["places"]["avoided"] == ["kitchen"]
+    keep = load_map(tmp_path / "keepout.yaml")
+    assert keep.occupancy[masks["kitchen"]].all() and not keep.occupancy[masks["lobby"]].any()
+    doc = json.loads((tmp_path / "r.geojson").read_text())
+    assert {f["properties"].get("name") for f in doc["features"]} >= {"kitchen", "lobby"}
+
+
+def test_cli_unknown_place_exits_1_naming_the_known_ones(tmp_path, fixture, capsys):
+    from igprm.cli import main
+    from igprm.mapio import save_map
+    from igprm.regions import save_regions
+
+    grid, _, regions = fixture
+    save_map(grid, tmp_path / "m.yaml")
+    save_regions(regions, tmp_path / "rooms.yaml")
+    s, g = grid.pixel_to_world(np.array([START, GOAL]))
+    code = main(["plan", "--map", str(tmp_path / "m.yaml"), "--regions", str(tmp_path / "rooms.yaml"),
+                 "--instruction", "avoid the server room", "--start", f"{s[0]},{s[1]}", "--goal", f"{g[0]},{g[1]}",
+                 "--cost-source", "expert"])
+    err = capsys.readouterr().err
+    assert code == 1 and "server room" in err and "kitchen" in err

@@ -30,7 +30,6 @@ from igprm.model.checkpoint import build_network, make_checkpoint, save_checkpoi
 from igprm.dropin import MAX_MAP_PIXELS_ENV, build_map_roadmap, max_map_pixels, plan_on_map
 from igprm.planning.collision import path_free, segments_free
 from igprm.resample import (
-    FALLBACK_SCALE_M,
     MAX_NODES,
     MIN_NODES,
     Resampling,
@@ -155,7 +154,7 @@ def test_choose_resampling_rounds_to_integer_factors():
 
 def test_model_scale_uses_the_checkpoint_or_the_documented_fallback():
     assert model_scale(tiny_model(scale=0.3)) == pytest.approx(0.3)
-    assert model_scale(tiny_model(scale=1.0, source="default")) == FALLBACK_SCALE_M
+    assert model_scale(tiny_model(scale=1.0, source="default")) is None  # the map's own pixels
 
 
 def test_cost_maps_go_to_working_scale_and_back():

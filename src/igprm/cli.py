@@ -19,7 +19,7 @@ from igprm.errors import IgprmError
 
 #: Sub-command modules under igprm.commands, in help order.
 COMMANDS: tuple[str, ...] = (
-    "plan", "demo", "show", "dataset", "train", "model", "roadmap", "interpret", "instructions",
+    "plan", "demo", "show", "dataset", "train", "model", "roadmap", "regions", "interpret", "instructions",
     "evaluate", "bench", "serve",
 )
 

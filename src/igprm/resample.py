@@ -5,9 +5,10 @@ Working scale
     A model works best on maps whose pixels have the size of its training maps' pixels
     (``CostModel.pixel_scale``, metres per pixel, from the checkpoint's
     ``data.pixel_scale_m`` when ``data.pixel_scale_source`` is ``"manifest"``). A model
-    without a recorded scale (synthetic maps have none) is run at :data:`FALLBACK_SCALE_M`,
-    the median pixel size of the indoor training maps (docs/environments.md, seen
-    buildings: 0.031, 0.141, 0.186, 0.186, 0.188, 0.411, 0.469 m/px).
+    without a recorded scale (the synthetic model: its maps are in pixels, with no metric
+    size) runs on the map's own pixels. This is the one working-scale rule: the CLI, the
+    Python API, the web page, evaluation and benchmarks all take it from
+    :func:`model_scale`.
 
 Resampling (:class:`Resampling`)
     Always by an integer factor, so working pixels and original pixels nest exactly:
@@ -56,8 +57,6 @@ from igprm.grid import Grid
 
 logger = logging.getLogger(__name__)
 
-#: Working pixel size (m/px) for models that record none: the median indoor training pixel size.
-FALLBACK_SCALE_M = 0.186
 #: Largest up-sampling factor (a map coarser than the model's scale by more is refused).
 MAX_UP = 16
 #: Default roadmap density: nodes per free working pixel.
@@ -115,16 +114,16 @@ class Resampling:
         return np.asarray(points, dtype=np.float64) * self.down / self.up
 
 
-def model_scale(model: Any) -> float:
-    """Working pixel size (m/px) of ``model``: its recorded training scale, else
-    :data:`FALLBACK_SCALE_M` (see the module docstring)."""
+def model_scale(model: Any) -> float | None:
+    """Working pixel size (m/px) of ``model``: its recorded training scale, else None (the
+    map's own pixels; see the module docstring)."""
     data = getattr(model, "data", {}) or {}
     if data.get("pixel_scale_source") == "manifest":
         scale = float(getattr(model, "pixel_scale", data.get("pixel_scale_m", 0.0)))
         if math.isfinite(scale) and scale > 0:
             return scale
-        logger.warning("model records an unusable pixel scale %r; using %g m/px", scale, FALLBACK_SCALE_M)
-    return FALLBACK_SCALE_M
+        logger.warning("model records an unusable pixel scale %r; planning on the map's own pixels", scale)
+    return None
 
 
 def choose_resampling(resolution: float, scale: float | None) -> Resampling:

@@ -45,6 +45,20 @@ def add_map_arguments(p: argparse.ArgumentParser) -> None:
                    help=f"largest window side predicted at once, working px (default {DEFAULT_TILE})")
     p.add_argument("--force", action="store_true",
                    help="plan even when the instruction looks unrelated or ambiguous")
+    p.add_argument("--regions", metavar="FILE",
+                   help="named places the sentence may name (YAML, GeoJSON, label image or Nav2 keepout "
+                        "mask; docs/regions.md): 'stay out of the kitchen', 'go through the lobby'")
+    p.add_argument("--layer", action="append", default=[], metavar="NAME=FILE",
+                   help="an extra map layer of the map's size, e.g. step_height=steps.png (grey / 255) or "
+                        "steps.npy; repeatable")
+    p.add_argument("--cost-source", choices=("model", "expert"), default="model",
+                   help="model (the learned cost, default) or expert (the building model's exact rule for "
+                        "the reading, docs/building.md)")
+    p.add_argument("--raw-path", action="store_true",
+                   help="keep the roadmap's polyline (no shortcutting and smoothing on the original map)")
+    p.add_argument("--lenient-map", action="store_true",
+                   help="read a map YAML that lacks keys Nav2 requires, filling map_server's defaults "
+                        "(docs/maps.md)")
 
 
 def add_output_arguments(p: argparse.ArgumentParser) -> None:
@@ -58,6 +72,10 @@ def add_output_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", help="write the path (nav_msgs/Path YAML or JSON, or GeoJSON) to this file")
     p.add_argument("--format", choices=PATH_FORMATS, help="format of --out (default: from its suffix)")
     p.add_argument("--nav2-mask", metavar="OUT.yaml", help="write the cost map as a Nav2 mask (YAML + PGM)")
+    p.add_argument("--keepout", metavar="OUT.yaml",
+                   help="write the avoided regions as a Nav2 keepout filter mask (YAML + PGM)")
+    p.add_argument("--regions-geojson", metavar="OUT.geojson",
+                   help="write the regions and the path as GeoJSON")
     p.add_argument("--plot", help="write a figure of map, cost, roadmap and path to this PNG")
     p.add_argument("--summary", metavar="FILE.json",
                    help="write the JSON summary printed on stdout (path.pixels, path.world, length, "
@@ -80,8 +98,10 @@ def check_output_arguments(args: argparse.Namespace) -> None:
         path_format(args.out, args.format)
     elif args.format:
         raise ParameterError("--format applies to --out; give --out FILE as well")
-    if args.nav2_mask and not str(args.nav2_mask).lower().endswith((".yaml", ".yml")):
-        raise ParameterError(f"--nav2-mask must name a .yaml file, got {args.nav2_mask!r}")
+    for flag in ("nav2_mask", "keepout"):
+        value = getattr(args, flag, None)
+        if value and not str(value).lower().endswith((".yaml", ".yml")):
+            raise ParameterError(f"--{flag.replace('_', '-')} must name a .yaml file, got {value!r}")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -89,7 +109,8 @@ def run(args: argparse.Namespace) -> int:
 
     check_output_arguments(args)
     result = plan_on_map(args.map, args.start, args.goal, args.instruction, model=args.model, cost=args.cost,
-                         pixels=args.pixels, options=plan_options(args))
+                         pixels=args.pixels, regions=args.regions, layers=layers_argument(args),
+                         options=plan_options(args))
     return report(result, args)
 
 
@@ -98,7 +119,22 @@ def plan_options(args: argparse.Namespace) -> Any:
     from igprm.dropin import PlanOptions
 
     return PlanOptions(nodes=args.nodes, seed=args.seed, planner=args.planner, scale=args.scale,
-                       density=args.density, k=args.k, tile=args.tile, force=args.force, progress=True)
+                       density=args.density, k=args.k, tile=args.tile, force=args.force, progress=True,
+                       cost_source=args.cost_source, refine=not args.raw_path, strict_map=not args.lenient_map)
+
+
+def layers_argument(args: argparse.Namespace) -> dict[str, str]:
+    """``--layer NAME=FILE`` arguments as {name: file} (a repeated name is an error)."""
+    from igprm.dropin.layers import parse_layer_argument
+    from igprm.errors import ParameterError
+
+    out: dict[str, str] = {}
+    for text in args.layer:
+        name, file = parse_layer_argument(text)
+        if name in out:
+            raise ParameterError(f"--layer {name} is given twice")
+        out[name] = file
+    return out
 
 
 def report(result: Any, args: argparse.Namespace) -> int:
@@ -106,7 +142,9 @@ def report(result: Any, args: argparse.Namespace) -> int:
     from igprm.dropin.outputs import write_outputs
 
     t0 = time.perf_counter()
-    written = write_outputs(result, out=args.out, format=args.format, nav2_mask=args.nav2_mask, plot=args.plot)
+    written = write_outputs(result, out=args.out, format=args.format, nav2_mask=args.nav2_mask, plot=args.plot,
+                            keepout=getattr(args, "keepout", None),
+                            regions_geojson=getattr(args, "regions_geojson", None))
     if written:
         result.timings["write_ms"] = (time.perf_counter() - t0) * 1e3
     summary = result.summary()

@@ -44,8 +44,10 @@ def run_build(args: argparse.Namespace) -> int:
         raise ParameterError(f"--out must name a .npz file, got {args.out!r}")
     from igprm.commands.plan import plan_options
 
+    from igprm.commands.plan import layers_argument
+
     prepared = build_map_roadmap(args.map, args.instruction, model=args.model, cost=args.cost,
-                                 options=plan_options(args))
+                                 regions=args.regions, layers=layers_argument(args), options=plan_options(args))
     out = save_map_roadmap(prepared, args.out)
     rm = prepared.roadmap
     print(json.dumps(to_jsonable({

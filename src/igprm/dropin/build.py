@@ -82,7 +82,7 @@ def build_map_roadmap(map_path_or_grid: Any, instruction: str | None = None, *, 
     opts = PlanOptions.make(options, **overrides)
     t = time.perf_counter()
     _check_request(instruction, cost, opts)
-    grid, kind, label = load_planning_map(map_path_or_grid)
+    grid, kind, label = load_planning_map(map_path_or_grid, strict=opts.strict_map)
     return prepare(grid, kind, label, instruction, model=model, cost=cost, regions=regions, layers=layers,
                    options=opts, load_ms=(time.perf_counter() - t) * 1e3)
 
@@ -139,7 +139,7 @@ def prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, model
     reading, request, notes = None, PlaceRequest(), []
     if instruction is not None:
         from igprm.embed import check_instruction
-        from igprm.reading.reader import read
+        from igprm.reading import read
 
         instruction = check_instruction(instruction)
         t = time.perf_counter()
@@ -214,7 +214,7 @@ def prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, model
                       map_hash=map_hash(grid), instruction=instruction, model_name=model_name,
                       model_hash=model_hash, cost_source=source, default_pixels=default_pixels(kind),
                       seed=opts.seed, nodes=int(n) if roadmap is not None else 0, timings=timings,
-                      working=plan_working, interpretation=interpretation, places=layout_,
+                      working=plan_working, interpretation=interpretation, places=layout_, regions=place_set,
                       base_grid=grid if plan_grid is not grid else None, refine=opts.refine, notes=notes)
 
 
@@ -277,7 +277,7 @@ def plan_on_map(map_path_or_grid: Any, start: Any, goal: Any, instruction: str |
     t0 = time.perf_counter()
     opts = PlanOptions.make(options, **overrides)
     _check_request(instruction, cost, opts)
-    grid, kind, label = load_planning_map(map_path_or_grid)
+    grid, kind, label = load_planning_map(map_path_or_grid, strict=opts.strict_map)
     use_pixels = default_pixels(kind) if pixels is None else bool(pixels)
     map_point(grid, start, "start", pixels=use_pixels)  # fail fast, before the model and roadmap
     map_point(grid, goal, "goal", pixels=use_pixels)

@@ -46,7 +46,7 @@ def check_map_size(shape: tuple[int, int], where: str = "map") -> None:
                        f"crop or downsample it, or raise {MAX_MAP_PIXELS_ENV}")
 
 
-def _header_shape(path: Path) -> tuple[int, int] | None:
+def _header_shape(path: Path, strict: bool = True) -> tuple[int, int] | None:
     """(H, W) of a map file read from its header only (None when it cannot be told)."""
     from PIL import Image
 
@@ -57,7 +57,7 @@ def _header_shape(path: Path) -> tuple[int, int] | None:
         if suffix == ".npy":
             arr = np.load(path, mmap_mode="r", allow_pickle=False)
             return (int(arr.shape[0]), int(arr.shape[1])) if arr.ndim == 2 else None
-        image = read_map_yaml(path).image if suffix in YAML_SUFFIXES else path
+        image = read_map_yaml(path, strict=strict).image if suffix in YAML_SUFFIXES else path
         with Image.open(image) as im:
             return int(im.size[1]), int(im.size[0])
     except MapError:
@@ -66,7 +66,7 @@ def _header_shape(path: Path) -> tuple[int, int] | None:
         return None
 
 
-def load_planning_map(source: Any) -> tuple[Grid, str, str]:
+def load_planning_map(source: Any, *, strict: bool = True) -> tuple[Grid, str, str]:
     """(grid, kind, label) for a map path, :class:`Grid` or bool/0-1 array.
 
     ``kind`` is "yaml", "image", "npy", "grid" or "array". Raises :class:`MapError` for
@@ -79,10 +79,10 @@ def load_planning_map(source: Any) -> tuple[Grid, str, str]:
     elif isinstance(source, (str, os.PathLike)):
         path = Path(source)
         if path.is_file():
-            shape = _header_shape(path)
+            shape = _header_shape(path, strict)
             if shape is not None:
                 check_map_size(shape, str(path))
-        grid = load_map(path)
+        grid = load_map(path, strict=strict)
         suffix = path.suffix.lower()
         kind = "yaml" if suffix in YAML_SUFFIXES else "npy" if suffix == ".npy" else "image"
         label = str(path)

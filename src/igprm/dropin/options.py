@@ -37,7 +37,10 @@ class PlanOptions:
         progress: show a progress bar while predicting tiles.
         cost_source: "model" (the learned cost network) or "expert" (the building model's
             exact rule for the reading, :mod:`igprm.envs.building`).
-        refine: shortcut (and smooth) the path on the original map after the roadmap query.
+        refine: shortcut (and smooth) the path on the original map after the roadmap query
+            (:func:`igprm.planning.smoothing.refine_path`).
+        strict_map: read map YAMLs as Nav2's map_server does, refusing a missing required
+            key (False: fill map_server's defaults with a warning, docs/maps.md).
     """
 
     nodes: int | None = None
@@ -51,7 +54,8 @@ class PlanOptions:
     force: bool = False
     progress: bool = False
     cost_source: str = "model"
-    refine: bool = False
+    refine: bool = True
+    strict_map: bool = True
 
     def __post_init__(self) -> None:
         if self.planner not in PLANNERS:

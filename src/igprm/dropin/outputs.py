@@ -7,9 +7,14 @@ from typing import Any
 
 
 def write_outputs(result: Any, *, out: str | None = None, format: str | None = None,
-                  nav2_mask: str | None = None, plot: str | None = None) -> dict[str, str]:
-    """Write the path, the Nav2 mask and the figure that were asked for; returns
-    {"path"|"nav2_mask"|"plot": file}. The path file is skipped when there is no path."""
+                  nav2_mask: str | None = None, plot: str | None = None, keepout: str | None = None,
+                  regions_geojson: str | None = None) -> dict[str, str]:
+    """Write the files that were asked for; returns {"path"|"nav2_mask"|"keepout"|
+    "regions_geojson"|"plot": file}. The path file is skipped when there is no path.
+
+    ``nav2_mask``: the composed cost (learned cost, avoided regions at 1) as a Nav2
+    costmap-filter mask; ``keepout``: the avoided regions as a Nav2 keepout filter mask;
+    ``regions_geojson``: the regions and the path as GeoJSON."""
     from igprm.errors import ParameterError
     from igprm.exports import path_format, write_nav2_mask, write_path
 
@@ -23,6 +28,25 @@ def write_outputs(result: Any, *, out: str | None = None, format: str | None = N
         if cost is None:
             raise ParameterError("--nav2-mask needs a cost map: give --instruction or --cost")
         written["nav2_mask"] = str(write_nav2_mask(cost, result.grid, nav2_mask))
+    regions = getattr(result.roadmap, "regions", None)
+    if (keepout or regions_geojson) and regions is None:
+        raise ParameterError("--keepout and --regions-geojson need a regions file (--regions FILE)")
+    if keepout:
+        from igprm.exports import write_keepout_mask
+
+        avoided = (result.places or {}).get("avoid") or None
+        if not avoided:
+            raise ParameterError("--keepout writes the avoided regions, and the sentence avoids none")
+        written["keepout"] = str(write_keepout_mask(keepout, result.grid, regions, avoided))
+    if regions_geojson:
+        import json
+        from pathlib import Path
+
+        from igprm.exports import regions_geojson as to_geojson
+        from igprm.support import atomic_write
+
+        doc = to_geojson(regions, result.grid, result.path_world if result.success else None)
+        written["regions_geojson"] = str(atomic_write(Path(regions_geojson), json.dumps(doc).encode()))
     if plot:
         written["plot"] = str(plot_result(result, plot))
     return written

@@ -62,6 +62,7 @@ class MapRoadmap:
         working: the working map (computed from ``grid`` when None).
         interpretation: what the model understood the instruction as
             (``CostModel.interpret(text).to_dict()``), or None without a model.
+        regions: the :class:`igprm.regions.Regions` of the map, or None.
         places: the named places of the sentence (:class:`~igprm.dropin.places.PlaceLayout`),
             or None. With avoided regions in "impassable" mode, ``grid`` is the map with
             those regions blocked and ``base_grid`` the map as loaded.
@@ -89,6 +90,7 @@ class MapRoadmap:
     working: Grid | None = None
     interpretation: dict[str, Any] | None = None
     places: PlaceLayout | None = None
+    regions: Any = None
     base_grid: Grid | None = None
     refine: bool = False
     notes: list[str] = field(default_factory=list)

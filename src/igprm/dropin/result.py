@@ -64,8 +64,8 @@ class MapPlanResult:
 
     @property
     def grid(self) -> Grid:
-        """The original map."""
-        return self.roadmap.grid
+        """The original map (as loaded, without blocked regions)."""
+        return self.roadmap.loaded_grid
 
     @property
     def cost_map(self) -> np.ndarray | None:

@@ -34,6 +34,7 @@ from igprm.dropin.places import PlaceLayout, PlaceRequest, blocked_grid
 from igprm.dropin.prepared import MapRoadmap
 from igprm.errors import MapError, ParameterError
 from igprm.grid import Grid
+from igprm.support import to_jsonable
 from igprm.planning.roadmap import Roadmap
 from igprm.resample import Resampling, resample_grid
 
@@ -72,12 +73,9 @@ def save_map_roadmap(prepared: Any, path: PathLike) -> Path:
         "notes": list(prepared.notes), "interpretation": prepared.interpretation,
     }
     arrays: dict[str, np.ndarray] = {
-        "meta": np.array(json.dumps(meta)),
         "occupancy": np.packbits(grid.occupancy, axis=1),
         "points": rm.points, "edges": rm.edges.astype(np.int64), "weights": rm.weights,
     }
-    if prepared.cost is not None:
-        arrays["cost"] = prepared.cost
     layout_ = prepared.places
     if layout_ is not None:
         names = list(layout_.masks)
@@ -86,6 +84,9 @@ def save_map_roadmap(prepared: Any, path: PathLike) -> Path:
                           "via_points": {k: [float(v[0]), float(v[1])] for k, v in layout_.via_points.items()}}
         for i, name in enumerate(names):
             arrays[f"place_{i}"] = np.packbits(layout_.masks[name], axis=1)
+    arrays["meta"] = np.array(json.dumps(to_jsonable(meta)))
+    if prepared.cost is not None:
+        arrays["cost"] = prepared.cost
     out.parent.mkdir(parents=True, exist_ok=True)
     with open(out, "wb") as fh:
         np.savez_compressed(fh, **arrays)

@@ -157,13 +157,6 @@ class PlanEngine:
                         relevance=info, instruction=text, index=index)
 
     # ------------------------------------------------------------------ planning
-    def scale_for(self, model: Any, entry: MapEntry) -> float | None:
-        """Working scale: the model's recorded training scale, else the map's own pixels
-        (the synthetic model was trained on maps in pixels, with no metric scale)."""
-        if (getattr(model, "data", {}) or {}).get("pixel_scale_source") == "manifest":
-            return None
-        return entry.resolution
-
     def prepare(self, entry: MapEntry, text: str, model_name: str, nodes: int | None, seed: int,
                 force: bool) -> tuple[Prepared, bool, float]:
         """(prepared roadmap, cache hit, ms) for the map and instruction (built once per key)."""
@@ -174,8 +167,7 @@ class PlanEngine:
 
         def build() -> Prepared:
             model = self.model(model_name)
-            roadmap = build_map_roadmap(entry.grid(), text, model=model, nodes=nodes, seed=seed,
-                                        scale=self.scale_for(model, entry), force=force)
+            roadmap = build_map_roadmap(entry.grid(), text, model=model, nodes=nodes, seed=seed, force=force)
             return Prepared(roadmap, roadmap_json(roadmap, self.settings.max_draw_edges))
 
         prepared, hit = self.roadmaps.get_or_build(key, build)
