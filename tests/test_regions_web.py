@@ -151,11 +151,12 @@ def test_plan_request_checks_its_regions(client: TestClient) -> None:
     error_of(client.post("/api/plan", json={**base, "regions": "upload-ffff"}), 404, "unknown_regions")
     error_of(client.post("/api/plan", json={**base, "map": "synthetic-7", "regions": f"bundled-{MAP}"}),
              422, "invalid_regions")
-    res = client.post("/api/plan", json={**base, "regions": f"bundled-{MAP}"})
+    # a start in the unknown corner: once the engine takes regions it refuses the point, fast
+    res = client.post("/api/plan", json={**base, "start": [0.5, 0.5], "regions": f"bundled-{MAP}"})
     if "regions" not in {f.name for f in dataclasses.fields(PlanQuery)}:
         error_of(res, 501, "regions_unsupported")
     else:
-        assert res.status_code != 501, res.text
+        error_of(res, 422, "invalid_point")
 
 
 def test_page_has_the_regions_controls(client: TestClient) -> None:
