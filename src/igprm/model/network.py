@@ -52,8 +52,9 @@ def map_channels(occupancy: np.ndarray, layers: np.ndarray | None = None) -> np.
 
 
 def clearance_channel(occupancy: torch.Tensor, steps: int) -> torch.Tensor:
-    """float (N, 1, H, W) in [0, 1]: clearance in px to the nearest obstacle (occupancy
-    (N, 1, H, W), 1 = obstacle), clipped at ``steps`` and divided by it; 0 on obstacles."""
+    """float (N, 1, H, W) in [0, 1]: clearance to the nearest obstacle (occupancy
+    (N, 1, H, W), 1 = obstacle) as the number of dilations a cell stays free (its centre
+    distance in px minus one, octagonal metric), clipped at ``steps`` and divided by it."""
     cur = occupancy
     total = torch.zeros_like(occupancy)
     for i in range(steps):
