@@ -22,7 +22,7 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass, field as dc_field
-from typing import Any, Iterable, Sequence
+from typing import Any, Iterable
 
 from igprm.embed.base import check_instruction
 from igprm.errors import InstructionError
@@ -199,7 +199,7 @@ def _clauses(items: list[_Item]) -> list[tuple[list[_Item], bool]]:
         nonlocal current, negated
         if current:
             clauses.append((current, negated))
-        current, negated = [], next_negated if current or not next_negated else next_negated
+        current, negated = [], next_negated
 
     for k, item in enumerate(items):
         nxt = items[k + 1] if k + 1 < len(items) else None
@@ -217,7 +217,6 @@ def _clauses(items: list[_Item]) -> list[tuple[list[_Item], bool]]:
                 continue
             if item.cue.kind == "contrast":
                 close(True)
-                negated = True
                 continue
         if item.norm in ("and", "or", "and then", "plus") and _starts_clause(nxt):
             close()
@@ -227,7 +226,6 @@ def _clauses(items: list[_Item]) -> list[tuple[list[_Item], bool]]:
             continue
         if item.norm in ("over", "than", "beats", "beat", "trumps") and _contrasts(current, items[k + 1:k + 4]):
             close(True)
-            negated = True
             continue
         current.append(item)
     close()
@@ -620,14 +618,3 @@ def _read(text: str, table: PlaceTable | None) -> Reading:
     return Reading(text=text, passage=values["passage"], pace=values["pace"], robot=values["robot"],
                    avoid=tuple(avoid), via=tuple(via), confidence=confidence, evidence=evidence,
                    ambiguous=ambiguous, unknown_places=tuple(unknown), place_spans=tuple(seen_spans))
-
-
-def reading_fields(reading: Reading) -> dict[str, Any]:
-    """The DESIGN.md fields of a reading (passage, pace, robot, avoid, via) as plain values."""
-    return {"passage": reading.passage, "pace": reading.pace, "robot": reading.robot,
-            "avoid": list(reading.avoid), "via": list(reading.via)}
-
-
-def readings(texts: Sequence[str], places: Any = None) -> list[dict[str, Any]]:
-    """``to_dict()`` of :func:`read_many` (for JSON outputs)."""
-    return [r.to_dict() for r in read_many(texts, places)]
