@@ -446,7 +446,7 @@ def test_any_accepted_polygon_is_simple(points: list[tuple[float, float]]) -> No
 
 
 # ------------------------------------------------------------------ bundled regions files
-BUNDLED = ("willow-full", "avz5floor_plan", "avz")
+BUNDLED = ("willow-full", "willow-full-0.05", "avz5floor_plan", "avz")
 
 
 @pytest.mark.parametrize("map_name", BUNDLED)
