@@ -54,7 +54,7 @@ class PlanBody(BaseModel):
     instruction: str | None = None
     instructions: list[str] | None = None
     nodes: int | None = None
-    model: str = "synthetic"
+    model: str | None = Field(None, min_length=1, max_length=100)
     seed: int = Field(0, ge=0, le=2**32 - 1)
     force: bool = False
     regions: str | None = Field(None, min_length=1, max_length=200)

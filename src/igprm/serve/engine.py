@@ -52,8 +52,11 @@ class PlanQuery:
         map_id: the map; start, goal: (x, y) in pixels of the map image (``pixels``) or
             world metres of the map frame (``pixels`` False).
         instructions: one or more sentences (several: compare mode).
-        nodes: roadmap nodes (None: sized by free area); model: bundled model name;
+        nodes: roadmap nodes (None: sized by free area); model: bundled model name (None:
+            the model that suits the map, the building model for map files);
         seed: roadmap seed; force: plan even when the relevance check refuses.
+        regions: the map's named places (:class:`igprm.regions.Regions`) the sentences may
+            name, or None.
     """
 
     map_id: str
@@ -62,22 +65,39 @@ class PlanQuery:
     instructions: tuple[str, ...]
     pixels: bool = True
     nodes: int | None = None
-    model: str = "synthetic"
+    model: str | None = None
     seed: int = 0
     force: bool = False
+    regions: Any = None
 
 
 def available_models() -> tuple[str, ...]:
-    """Bundled cost models that have an environment (and so examples and a reader)."""
+    """Bundled cost models the page offers: the building model and the paper's models."""
     from igprm.model.costmodel import CostModel
 
-    return tuple(n for n in CostModel.available_pretrained() if n in ENVS)
+    return tuple(n for n in CostModel.available_pretrained() if n in ENVS or n == BUILDING)
+
+
+#: The reading-conditioned model for map files (igprm.model.resolve.DEFAULT_MAP_MODEL).
+BUILDING = "building"
+#: Example sentences the page offers for the building model, one group per field.
+BUILDING_EXAMPLES: dict[str, list[str]] = {
+    "passage wide": ["Keep to the wide corridors.", "No squeezing through tight spots."],
+    "passage narrow": ["Take the narrow shortcut between the shelves."],
+    "pace careful": ["Drive carefully, the tray is full.", "Keep a safe distance from the walls."],
+    "pace rapid": ["We're late, go direct.", "Take the shortest route."],
+    "robot": ["Wheeled robot, carefully, and avoid every step."],
+    "places": ["Stay out of the kitchen.", "Go through the lobby, then through the lab."],
+}
 
 
 def examples(env: str, per_intent: int = EXAMPLES_PER_INTENT) -> dict[str, list[str]]:
-    """A few seen training sentences per intent of ``env`` (paper corpus first)."""
+    """A few example sentences per intent of ``env`` (paper corpus first), or per reading
+    field for the building model."""
     from igprm.instructions.corpus import load_corpus
 
+    if env == BUILDING:
+        return {k: list(v) for k, v in BUILDING_EXAMPLES.items()}
     out: dict[str, list[str]] = {intent: [] for intent in INTENTS[env]}
     for corpus in ("paper", "extended"):
         for intent, texts in load_corpus(env, corpus).by_intent("seen").items():
@@ -134,16 +154,24 @@ class PlanEngine:
         return model
 
     def model_info(self) -> list[dict[str, Any]]:
-        return [{"name": n, "env": n, "intents": list(INTENTS[n]), "examples": examples(n)} for n in self.models]
+        return [{"name": n, "env": n, "intents": list(INTENTS.get(n, ())) if n != BUILDING else [],
+                 "reads": "fields" if n == BUILDING else "intents", "examples": examples(n)}
+                for n in self.models]
+
+    def model_for(self, query: "PlanQuery", entry: MapEntry) -> str:
+        """The model a request names, else the one that suits its map."""
+        return self.check_model(query.model if query.model is not None else entry.model)
 
     # ------------------------------------------------------------------ relevance
     def relevance(self, text: str, model: str) -> Any | None:
         """The relevance verdict of ``text`` under the cost model ``model`` (None without
         the module), judged by the reader of that model's embedder, as the pipeline's own
         check and its "understood as" readout do; kept per (text, model)."""
+        from igprm.dropin.build import reads_fields
+
         api = _relevance_api()
-        if api is None:
-            return None
+        if api is None or reads_fields(self.model(model)):
+            return None  # the building model reads fields; only ambiguity refuses (in the planner)
         verdict = self._verdicts.get((text, model))
         if verdict is None:
             verdict = api.assess_relevance(text, model=self.model(model))
@@ -158,16 +186,18 @@ class PlanEngine:
 
     # ------------------------------------------------------------------ planning
     def prepare(self, entry: MapEntry, text: str, model_name: str, nodes: int | None, seed: int,
-                force: bool) -> tuple[Prepared, bool, float]:
-        """(prepared roadmap, cache hit, ms) for the map and instruction (built once per key)."""
+                force: bool, regions: Any = None) -> tuple[Prepared, bool, float]:
+        """(prepared roadmap, cache hit, ms) for the map, instruction and regions (built once
+        per key)."""
         from igprm.dropin import build_map_roadmap
 
         t = time.perf_counter()
-        key = (entry.id, text, model_name, nodes, seed)
+        key = (entry.id, text, model_name, nodes, seed, force, _regions_key(regions))
 
         def build() -> Prepared:
             model = self.model(model_name)
-            roadmap = build_map_roadmap(entry.grid(), text, model=model, nodes=nodes, seed=seed, force=force)
+            roadmap = build_map_roadmap(entry.grid(), text, model=model, regions=regions, nodes=nodes, seed=seed,
+                                        force=force)
             return Prepared(roadmap, roadmap_json(roadmap, self.settings.max_draw_edges))
 
         prepared, hit = self.roadmaps.get_or_build(key, build)
@@ -183,7 +213,7 @@ class PlanEngine:
         t0 = time.perf_counter()
         s = self.settings
         entry = self.maps.get(query.map_id)
-        model_name = self.check_model(query.model)
+        model_name = self.model_for(query, entry)
         if not 1 <= len(query.instructions) <= s.max_instructions:
             raise ApiError(422, "invalid_instruction", f"give 1 to {s.max_instructions} instructions, "
                                                        f"got {len(query.instructions)}")
@@ -205,7 +235,7 @@ class PlanEngine:
                     raise from_library_error(InstructionError(f"{where}{exc}"), index=i) from None
             verdicts = []
             for i, text in enumerate(texts):
-                rel = self.relevance(text, model_name)
+                rel = None if query.regions is not None else self.relevance(text, model_name)
                 if rel is not None and not rel.ok and not query.force:
                     raise self._refusal(rel, text, i)
                 verdicts.append(rel)
@@ -222,7 +252,8 @@ class PlanEngine:
     def _plan_one(self, entry: MapEntry, text: str, rel: Any, model_name: str, query: PlanQuery,
                   start: np.ndarray, goal: np.ndarray, index: int) -> dict[str, Any]:
         try:
-            prepared, hit, prep_ms = self.prepare(entry, text, model_name, query.nodes, query.seed, query.force)
+            prepared, hit, prep_ms = self.prepare(entry, text, model_name, query.nodes, query.seed, query.force,
+                                                  query.regions)
         except InstructionError:  # the pipeline's own relevance refusal
             rel = self.relevance(text, model_name)
             if rel is not None and not rel.ok:
@@ -232,6 +263,15 @@ class PlanEngine:
             result = prepared.roadmap.query(start, goal, pixels=True)
         stored = self.results.add(entry.id, text, model_name, result)
         return result_json(stored, rel, prepared.drawing, hit=hit, prepare_ms=prep_ms)
+
+
+def _regions_key(regions: Any) -> str | None:
+    """A content key of a set of regions (None without), for the roadmap cache."""
+    if regions is None:
+        return None
+    from igprm.hashing import json_sha256
+
+    return json_sha256(regions.to_geojson())
 
 
 def _thin(n: int, limit: int, seed: int = 0) -> np.ndarray:

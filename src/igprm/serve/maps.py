@@ -22,6 +22,7 @@ import numpy as np
 import yaml
 from PIL import Image, UnidentifiedImageError
 
+from igprm.model.resolve import DEFAULT_MAP_MODEL
 from igprm.errors import MapError
 from igprm.grid import Grid
 from igprm.serve.http_errors import ApiError, from_library_error, not_found, too_large
@@ -45,7 +46,8 @@ class MapEntry:
         name: a label for people.
         source: "bundled", "synthetic" or "upload".
         width, height: pixels; resolution: m/px; origin: (x, y, yaw) as in map_server YAML.
-        model: the bundled model that suits the map ("indoor" or "synthetic").
+        model: the bundled model that suits the map: the map-file model
+            (:data:`igprm.model.resolve.DEFAULT_MAP_MODEL`) or "synthetic" for scenes in pixels.
     """
 
     id: str
@@ -112,7 +114,7 @@ def _bundled_entries() -> list[MapEntry]:
         with Image.open(meta.image) as im:
             w, h = im.size
         out.append(MapEntry(name, name, "bundled", int(w), int(h), float(meta.resolution),
-                            tuple(float(v) for v in meta.origin), "indoor",  # type: ignore[arg-type]
+                            tuple(float(v) for v in meta.origin), DEFAULT_MAP_MODEL,  # type: ignore[arg-type]
                             loader=lambda p=path: load_map(p)))
     return out
 
@@ -184,7 +186,7 @@ class MapStore:
         grid = _read_upload(image, image_name, fmt, yaml_text, resolution)
         label = Path(image_name).name or "uploaded map"
         metric = yaml_text is not None or resolution is not None
-        entry = _entry_from_grid(map_id, label, "upload", grid, "indoor" if metric else "synthetic")
+        entry = _entry_from_grid(map_id, label, "upload", grid, DEFAULT_MAP_MODEL if metric else "synthetic")
         self._uploads.put(map_id, entry)
         logger.info("stored upload %s: %dx%d px at %g m/px", map_id, grid.width, grid.height, grid.resolution)
         return entry
