@@ -22,9 +22,9 @@ import numpy as np
 import yaml
 from PIL import Image, UnidentifiedImageError
 
-from igprm.model.resolve import DEFAULT_MAP_MODEL
 from igprm.errors import MapError
 from igprm.grid import Grid
+from igprm.model.resolve import DEFAULT_MAP_MODEL
 from igprm.serve.http_errors import ApiError, from_library_error, not_found, too_large
 from igprm.serve.lru import LRUStore
 
