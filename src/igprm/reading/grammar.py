@@ -103,6 +103,7 @@ PHRASES: dict[tuple[str, ...], Cue] = _phrases({
     # contrast: ends the clause, negates the next targets
     "rather than": CONTRAST, "instead of": CONTRAST, "other than": CONTRAST,
     "but not": CONTRAST, "as opposed to": CONTRAST, "in place of": CONTRAST,
+    "in preference to": CONTRAST, "in favour of": SKIP, "in favor of": SKIP,
     # clause boundaries
     "but": BOUNDARY, "yet": BOUNDARY, "although": BOUNDARY, "though": BOUNDARY,
     "however": BOUNDARY, "whereas": BOUNDARY, "while": BOUNDARY, "so": BOUNDARY,
@@ -165,6 +166,12 @@ PHRASES: dict[tuple[str, ...], Cue] = _phrases({
     "take care": _f("pace", "careful"), "with care": _f("pace", "careful"),
     "easy does it": _f("pace", "careful"), "nice and easy": _f("pace", "careful"),
     "at a crawl": _f("pace", "careful"), "snails pace": _f("pace", "careful"),
+    "snail pace": _f("pace", "careful"), "stay out of the way": _f("passage", "narrow"),
+    "keep out of the way": _f("passage", "narrow"), "more space": _f("passage", "wide"),
+    "plenty of space": _f("passage", "wide"), "lots of space": _f("passage", "wide"),
+    "extra space": _f("passage", "wide"), "most space": _f("passage", "wide"),
+    "breathing room": _f("passage", "wide"), "elbow space": _f("passage", "wide"),
+    "most room": _f("passage", "wide"),
     "step free": _f("pace", "careful"), "play it safe": _f("pace", "careful"),
     "watch out": _f("pace", "careful"), "look out": _f("pace", "careful"),
     "on board": _f("pace", "careful", 0.6), "no hurry": _f("pace", "careful"),
@@ -210,7 +217,7 @@ ALSO: dict[str, tuple[str, str, float]] = {
     "tiptoe": ("pace", "careful", 0.6), "creep": ("passage", "narrow", 0.0),
 }
 #: Nouns of a passage's width ("maximise the width") and of a route's length ("minimise the distance").
-WIDTH_NOUNS = frozenset("width widths size sizes breadth".split())
+WIDTH_NOUNS = frozenset("width widths size sizes breadth clearance margin margins".split())
 LENGTH_NOUNS = frozenset("distance length time travel detour detours metres meters".split())
 #: Question words after which a negated or dismissed clause says "any will do".
 QUESTION_WORDS = frozenset("which how whether what".split())
@@ -226,11 +233,15 @@ entrances pathway pathways track tracks option options choice choices alternativ
 #: Pronouns that can stand for an earlier target ("stay clear of them").
 PRONOUNS = frozenset("them those these it that ones".split())
 #: Determiners skipped at the start of a place name.
-DETERMINERS = frozenset("the a an this that these those our my your his her their its any some teh".split())
+DETERMINERS = frozenset("the a an this that these those our my your his her their its any some teh "
+                        "most more least very".split())
 #: Words that end a place name.
 NAME_STOP = frozenset("""to for on at in with from and or today tonight now please again first
 too also altogether entirely completely is are was were be please because so if when while
-then as of thanks thank""".split())
+then as of thanks thank under near beside behind during after before until except by next
+unless without""".split())
+#: Indefinite pronouns: "stay away from anything spacious" (not the head of a name).
+INDEFINITES = frozenset("anything everything something anywhere everywhere somewhere any".split())
 #: Copulas: "X is not ..." negates both X and what follows.
 COPULAS = frozenset("is are was were be being am".split())
 #: Words that start a new clause after "and"/"or".

@@ -274,6 +274,7 @@ class _ClauseReader:
         last_kind = ""                    # kind of the latest negation ("neg", "avoid", ...)
         dismissed = ignored = traverse = close = False
         scale = 0                         # +1 after "maximise", -1 after "minimise"
+        object_scope: tuple[int, int] | None = None  # parities before an avoid cue
         ok = any(it.kind == "cue" and it.cue is not None and it.cue.kind == "ok" for it in items)
         post = [k for k, it in enumerate(items) if it.kind == "cue" and it.cue is not None
                 and it.cue.kind == "postneg"]
@@ -297,6 +298,8 @@ class _ClauseReader:
             cue = item.cue
             nxt = items[k + 1: k + 3]
             if item.kind == "cue" and cue is not None:
+                if cue.place == "avoid":  # "avoid the lobby quickly": the scope ends with the object
+                    object_scope = (parity, objparity)
                 if cue.kind in ("neg", "ignore"):
                     parity += 1
                     negators.append(item)
@@ -326,6 +329,12 @@ class _ClauseReader:
                 continue
             if item.norm in g.QUESTION_WORDS and parity + objparity > 0:
                 dismissed = True
+            if object_scope is not None and k > 0 and items[k - 1].kind in ("word", "place") \
+                    and items[k - 1].norm not in g.DETERMINERS and items[k - 1].norm not in g.INDEFINITES \
+                    and item.kind != "word" and not (item.kind == "field" and item.entry is not None
+                                                     and item.entry.field == "passage"):
+                parity, objparity = object_scope  # the avoided object is over
+                object_scope = None
             if item.norm.split()[0] in g.TRAVERSE_WORDS:
                 traverse = True
             if item.kind == "place":
@@ -458,8 +467,9 @@ class _ClauseReader:
                     and items[k].norm not in g.DETERMINERS and len(run) < MAX_NAME_WORDS:
                 run.append(items[k])
                 k += 1
-            if k < stop and items[k].kind in ("field", "cue") and run:
-                run = []  # "the lobby area quickly": stop; a field word inside a name: not a place
+            if run and k < stop and items[k].kind == "field" and items[k].entry is not None \
+                    and items[k].entry.field == "passage":
+                run = []  # "the most capacious openings": a route part described, not a place
             if run and not any(it.norm in g.STRUCTURE_WORDS or it.norm in g.COPULAS
                                or it.norm in g.CLAUSE_STARTS or it.norm in g.PRONOUNS
                                for it in run):
