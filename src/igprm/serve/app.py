@@ -263,11 +263,7 @@ def _is_regions_upload(path: str) -> bool:
 
 
 def _with_regions(query: PlanQuery, regions: Any) -> PlanQuery:
-    """``query`` carrying ``regions`` (an :class:`igprm.regions.Regions`) for the planner;
-    501 while the plan engine's query has no ``regions`` field."""
-    if "regions" not in {f.name for f in dataclasses.fields(query)}:
-        raise ApiError(501, "regions_unsupported", "this server's planner does not take regions yet: "
-                                                   "plan without 'regions'")
+    """``query`` carrying ``regions`` (an :class:`igprm.regions.Regions`) for the planner."""
     return dataclasses.replace(query, regions=regions)
 
 

@@ -17,6 +17,7 @@ from igprm.errors import (
     ModelError,
     ParameterError,
     PointError,
+    RegionError,
 )
 
 #: Library error class -> (HTTP status, error code). Checked in order (subclasses first).
@@ -28,6 +29,7 @@ LIBRARY_ERRORS: tuple[tuple[type[IgprmError], int, str], ...] = (
     (MapError, 400, "invalid_map"),
     (CostMapError, 400, "invalid_cost_map"),
     (DatasetError, 422, "invalid_dataset"),
+    (RegionError, 422, "invalid_regions"),
 )
 
 

@@ -486,9 +486,31 @@ function relevanceNode(rel) {
   return box;
 }
 
+// The structured reading, field by field: value (or "not said"), confidence, the words that decided it.
+function readingNode(reading) {
+  const dl = el("dl", { class: "kv reading" });
+  if (!reading) return dl;
+  const conf = reading.confidence || {}, ev = reading.evidence || {};
+  for (const field of ["passage", "pace", "robot"]) {
+    const v = reading[field];
+    const words = (ev[field] || []).length ? ` — “${ev[field].join("”, “")}”` : "";
+    dl.append(el("dt", {}, field), el("dd", { class: v ? "" : "muted" },
+      v ? `${v} (${fmt(conf[field] ?? 1)})${words}` : "not said"));
+  }
+  for (const field of ["avoid", "via"]) {
+    const xs = reading[field] || [];
+    dl.append(el("dt", {}, field), el("dd", { class: xs.length ? "" : "muted" }, xs.length ? xs.join(", ") : "none"));
+  }
+  if ((reading.ambiguous || []).length) dl.append(el("dt", {}, "ambiguous"), el("dd", {}, reading.ambiguous.join(", ")));
+  if ((reading.unknown_places || []).length) dl.append(el("dt", {}, "unknown places"), el("dd", {}, reading.unknown_places.join(", ")));
+  return dl;
+}
+
 function understoodNode(interp, rel) {
   const box = el("div", {});
   if (!interp) { box.append(el("div", { class: "muted" }, "no interpretation")); return box; }
+  box.append(readingNode(interp.reading));
+  if (!interp.probabilities) return box;  // the building model reads fields only
   box.append(el("div", {}, "intent ", el("b", {}, interp.intent.replace(/_/g, " "))));
   const probs = Object.entries(interp.probabilities).sort((a, b) => b[1] - a[1]);
   for (const [name, p] of probs) {
@@ -498,7 +520,7 @@ function understoodNode(interp, rel) {
       el("span", { class: "name" }, name.replace(/_/g, " ")), el("span", { class: "track" }, fill),
       el("span", { class: "val" }, fmt(p))));
   }
-  box.append(el("div", { class: "quote" }, `nearest training sentence: “${interp.nearest}” (${interp.nearest_intent.replace(/_/g, " ")}, similarity ${fmt(interp.similarity)})`));
+  if (interp.nearest) box.append(el("div", { class: "quote" }, `nearest training sentence: “${interp.nearest}” (${interp.nearest_intent.replace(/_/g, " ")}, similarity ${fmt(interp.similarity)})`));
   box.append(relevanceNode(rel || interp.relevance));
   return box;
 }
@@ -519,6 +541,7 @@ function metricsNode(r) {
     if (p.avoid && p.avoid.length) rows.push(["kept out of", `${list(p.avoided)}${p.mode ? ` (${p.mode})` : ""}`]);
     if (p.via && p.via.length) rows.push(["went through", list(p.visited)]);
   }
+  if (r.notes && r.notes.length) rows.push(["notes", r.notes.join(" ")]);
   for (const [k, v] of rows) dl.append(el("dt", {}, k), el("dd", {}, v));
   return dl;
 }
