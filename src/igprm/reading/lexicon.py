@@ -103,6 +103,7 @@ def stems(word: str) -> list[str]:
     return out
 
 
+@lru_cache(maxsize=65536)
 def is_known(word: str) -> bool:
     """Whether ``word`` (or a base form of it) is an English word."""
     known = known_words()

@@ -8,7 +8,7 @@ missing, extra or swapped letter in a word of five letters or more.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
 from igprm.errors import InstructionError
@@ -22,13 +22,32 @@ MAX_NAME_WORDS = 5
 @dataclass(frozen=True)
 class PlaceTable:
     """Known places: ``names`` in the caller's order and ``forms``, each alias as a tuple of
-    normalised words mapped to its canonical name."""
+    normalised words mapped to its canonical name (``firsts`` indexes them by first word)."""
 
     names: tuple[str, ...]
     forms: dict[tuple[str, ...], str]
+    firsts: dict[str, list[tuple[tuple[str, ...], str]]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for form, name in self.forms.items():
+            self.firsts.setdefault(form[0], []).append((form, name))
 
     def __bool__(self) -> bool:
         return bool(self.names)
+
+    def starting_with(self, word: str) -> list[tuple[tuple[str, ...], str]]:
+        """(form, name) of the aliases whose first word ``word`` may be (exactly, or up to
+        the typo :func:`word_matches` forgives)."""
+        firsts = self.firsts
+        said = _singular(word)
+        keys = [said] if said in firsts else []
+        if not keys and len(said) >= 4 and not is_known(said):
+            from rapidfuzz import process
+            from rapidfuzz.distance import OSA
+
+            keys = [k for k, _, _ in process.extract(said, list(firsts), scorer=OSA.distance,
+                                                      score_cutoff=1, limit=None)]
+        return [pair for key in keys for pair in firsts[key]]
 
 
 def _words(name: str) -> tuple[str, ...]:
@@ -99,7 +118,7 @@ def word_matches(said: str, known: str) -> bool:
 def match_at(table: PlaceTable, words: Sequence[str], i: int) -> tuple[str, int] | None:
     """(canonical name, number of words) of the longest known name starting at ``words[i]``."""
     best: tuple[str, int] | None = None
-    for form, name in table.forms.items():
+    for form, name in table.starting_with(words[i]):
         n = len(form)
         if i + n <= len(words) and all(word_matches(words[i + k], form[k]) for k in range(n)):
             if best is None or n > best[1]:
