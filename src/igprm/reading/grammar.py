@@ -41,6 +41,7 @@ AVOID = Cue("neg", place="avoid")
 VIA = Cue("skip", place="via")
 POSTNEG = Cue("postneg", place="avoid")
 DISMISS = Cue("dismiss")
+POSTDISMISS = Cue("postdismiss")
 CONTRAST = Cue("contrast")
 BOUNDARY = Cue("boundary")
 SKIP = Cue("skip")
@@ -87,8 +88,10 @@ PHRASES: dict[tuple[str, ...], Cue] = _phrases({
     "is a hazard": Cue("field", "pace", "careful", 1.0),
     # dismissal: what follows does not matter
     "never mind": DISMISS, "no matter": DISMISS, "regardless of": DISMISS,
-    "irrespective of": DISMISS, "do not care about": DISMISS, "does not matter": DISMISS,
-    "do not matter": DISMISS, "not matter": DISMISS, "not important": DISMISS,
+    "irrespective of": DISMISS, "do not care about": DISMISS, "does not matter": POSTDISMISS,
+    "do not matter": POSTDISMISS, "not matter": POSTDISMISS, "not important": POSTDISMISS,
+    "is irrelevant": POSTDISMISS, "are irrelevant": POSTDISMISS, "not a concern": POSTDISMISS,
+    "not a priority": POSTDISMISS, "not an issue": POSTDISMISS,
     "do not worry about": DISMISS, "not worry about": DISMISS, "no worries about": DISMISS,
     "whatever": DISMISS, "irrelevant": DISMISS, "who cares": DISMISS, "nobody cares": DISMISS,
     "no one cares": DISMISS, "care about": SKIP, "cares about": SKIP, "care for": SKIP, "do not bother": DISMISS,
@@ -98,7 +101,7 @@ PHRASES: dict[tuple[str, ...], Cue] = _phrases({
     "waste time": Cue("dismiss", "pace", "rapid", 0.8), "wasting time": Cue("dismiss", "pace", "rapid", 0.8),
     "free to": Cue("ok"), "no trouble": Cue("ok"), "no issue": Cue("ok"), "not a problem": Cue("ok"),
     "no obstacle": Cue("ok"), "harmless": Cue("ok"), "welcome to": Cue("ok"), "any": Cue("quant"), "every": Cue("quant"),
-    "all": Cue("quant"), "either": DISMISS, "doesnt matter": DISMISS,
+    "all": Cue("quant"), "either": DISMISS, "doesnt matter": POSTDISMISS,
     "fine": Cue("ok"), "ok": Cue("ok"), "okay": Cue("ok"), "no problem": Cue("ok"),
     "allowed": Cue("ok"), "acceptable": Cue("ok"),
     # contrast: ends the clause, negates the next targets
@@ -164,7 +167,8 @@ PHRASES: dict[tuple[str, ...], Cue] = _phrases({
     "short on time": _f("pace", "rapid"), "pressed for time": _f("pace", "rapid"),
     "on the clock": _f("pace", "rapid"), "waiting": _f("pace", "rapid", 0.6),
     "low battery": _f("pace", "rapid", 0.8), "make a dash": _f("pace", "rapid"),
-    "take your time": _f("pace", "careful"), "take it easy": _f("pace", "careful"),
+    "take your time": _f("pace", "careful"), "take its time": _f("pace", "careful"),
+    "take their time": _f("pace", "careful"), "take our time": _f("pace", "careful"), "take it easy": _f("pace", "careful"),
     "take care": _f("pace", "careful"), "with care": _f("pace", "careful"),
     "easy does it": _f("pace", "careful"), "nice and easy": _f("pace", "careful"),
     "at a crawl": _f("pace", "careful"), "snails pace": _f("pace", "careful"),

@@ -281,6 +281,8 @@ class _ClauseReader:
         copular = [k for k, it in enumerate(items) if k > 0 and it.kind == "cue" and it.cue is not None
                    and it.cue.kind == "neg" and items[k - 1].norm in g.COPULAS]
         flip_before = max(post + copular) if post or copular else -1
+        dismiss_before = max((k for k, it in enumerate(items) if it.kind == "cue" and it.cue is not None
+                              and it.cue.kind == "postdismiss"), default=-1)
 
         def flipped(k: int, objects: bool = False) -> bool:
             total = parity + (objparity if objects else 0) + (1 if k < flip_before else 0)
@@ -317,7 +319,7 @@ class _ClauseReader:
                     negators.append(item)
                 elif cue.kind == "more":
                     scale = 1
-                elif cue.kind == "dismiss":
+                elif cue.kind in ("dismiss", "postdismiss"):
                     dismissed = True
                     if cue.field:
                         votes.append(_Vote(cue.field, cue.value or "", cue.weight * boost,
@@ -331,6 +333,7 @@ class _ClauseReader:
                 dismissed = True
             if object_scope is not None and k > 0 and items[k - 1].kind in ("word", "place") \
                     and items[k - 1].norm not in g.DETERMINERS and items[k - 1].norm not in g.INDEFINITES \
+                    and not items[k - 1].norm.endswith("ing") \
                     and item.kind != "word" and not (item.kind == "field" and item.entry is not None
                                                      and item.entry.field == "passage"):
                 parity, objparity = object_scope  # the avoided object is over
@@ -365,7 +368,7 @@ class _ClauseReader:
                 if item.norm in g.HARM_WORDS:
                     votes.append(_Vote("pace", "careful", weight, self.span(item), index))
                     continue
-                if dismissed or (ignored and entry.field == "pace"):
+                if dismissed or k < dismiss_before or (ignored and entry.field == "pace"):
                     local = 0
                     continue
                 flip = flipped(k) != (local == 1)
@@ -378,13 +381,14 @@ class _ClauseReader:
             if self.is_step(item):
                 prev = [items[j].norm for j in range(max(0, k - 2), k)]
                 low = any(p in g.LOW_WORDS or _is_value(p, "passage", "narrow") for p in prev)
-                if dismissed or ignored:
+                if dismissed or ignored or k < dismiss_before:
                     step_votes.append(_Vote("pace", "rapid", RULE_WEIGHT * boost, self.span(item), index))
                 elif flipped(k, objects=True):
                     step_votes.append(_Vote("pace", "careful", RULE_WEIGHT * boost, neg_span(k), index))
                 elif (parity + objparity >= 2 or ok or traverse) and not low:
                     step_votes.append(_Vote("pace", "rapid", RULE_WEIGHT * boost, self.span(item), index))
-                continue
+                if item.norm not in g.WALL_WORDS:  # an obstacle is both: a step and a wall
+                    continue
             if item.norm in g.WALL_WORDS:
                 if flipped(k, objects=True) and last_kind == "avoid" and not dismissed:
                     votes.append(_Vote("passage", "wide", RULE_WEIGHT * boost, neg_span(k), index))
@@ -470,9 +474,15 @@ class _ClauseReader:
             if run and k < stop and items[k].kind == "field" and items[k].entry is not None \
                     and items[k].entry.field == "passage":
                 run = []  # "the most capacious openings": a route part described, not a place
-            if run and not any(it.norm in g.STRUCTURE_WORDS or it.norm in g.COPULAS
-                               or it.norm in g.CLAUSE_STARTS or it.norm in g.PRONOUNS
-                               for it in run):
+            if run and k < stop and items[k].norm in ("a", "b", "c", "d") and (
+                    k + 1 == stop or items[k + 1].kind != "word"):
+                run.append(items[k])  # "zone A": a letter names the place
+                k += 1
+            named = bool(run) and (run[-1].norm.isdigit() or len(run[-1].norm) == 1)
+            gerund = len(run) == 1 and run[0].norm.endswith("ing")  # "avoid going fast"
+            if run and not gerund and not any(
+                    (it.norm in g.STRUCTURE_WORDS and not named) or it.norm in g.COPULAS
+                    or it.norm in g.CLAUSE_STARTS or it.norm in g.PRONOUNS for it in run):
                 name = self.span(run[0], run[-1])
                 out.append(_PlaceHit(kind, name, name, False))
             if k < stop and items[k].norm in ("and", "or") and k + 1 < stop \
