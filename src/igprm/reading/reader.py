@@ -518,7 +518,8 @@ def _is_value(word: str, field: str, value: str) -> bool:
 
 
 def place_cue_list(items: list[_Item]) -> list[tuple[int, str]]:
-    """(item index, "avoid" | "via") of each place cue of a clause, negation applied."""
+    """(item index, "avoid" | "via") of each place cue of a clause, negation applied
+    ("near" is a place cue only when negated)."""
     out = []
     parity = 0
     for k, item in enumerate(items):
@@ -531,6 +532,8 @@ def place_cue_list(items: list[_Item]) -> list[tuple[int, str]]:
             parity += 1
         elif cue.place == "via":
             out.append((k, "via" if parity % 2 == 0 else "avoid"))
+        elif cue.place == "near" and parity % 2 == 1:  # "don't go near the kitchen"
+            out.append((k, "avoid"))
     return out
 
 
