@@ -521,7 +521,7 @@ def place_cue_list(items: list[_Item]) -> list[tuple[int, str]]:
     """(item index, "avoid" | "via") of each place cue of a clause, negation applied
     ("near" is a place cue only when negated)."""
     out = []
-    parity = 0
+    parity = plain = 0
     for k, item in enumerate(items):
         cue = item.cue
         if item.kind != "cue" or cue is None:
@@ -529,10 +529,12 @@ def place_cue_list(items: list[_Item]) -> list[tuple[int, str]]:
         if cue.kind in ("neg", "objneg", "ignore"):
             if cue.place:
                 out.append((k, "avoid" if parity % 2 == 0 else "via"))
+            else:
+                plain += 1
             parity += 1
         elif cue.place == "via":
             out.append((k, "via" if parity % 2 == 0 else "avoid"))
-        elif cue.place == "near" and parity % 2 == 1:  # "don't go near the kitchen"
+        elif cue.place == "near" and plain % 2 == 1:  # "don't go near the kitchen"
             out.append((k, "avoid"))
     return out
 
