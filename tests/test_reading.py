@@ -58,6 +58,11 @@ def test_each_field_on_plain_sentences(text: str, want: tuple) -> None:
     ("the wheelchair must avoid every step", (None, "careful", "wheeled")),
     ("don't worry about the steps, quadruped", (None, "rapid", "legged")),
     ("it has no wheels", (None, None, "legged")),
+    ("avoid going fast", (None, "careful", None)),
+    ("speed isn't important, take the narrow gaps", ("narrow", None, None)),
+    ("the width doesn't matter", (None, None, None)),
+    ("keep your distance from the walls", ("wide", None, None)),
+    ("hug the walls", ("narrow", None, None)),
 ])
 def test_negation_flips_what_it_governs(text: str, want: tuple) -> None:
     assert fields(text) == want
@@ -134,6 +139,12 @@ def test_places_without_known_names_are_the_spans() -> None:
     assert read("the server room is off limits today").avoid == ("server room",)
     assert read("go through the narrow gaps").via == ()  # route parts are not places
     assert read("keep away from the walls").avoid == ()
+    assert read("avoid zone A, then go through gate 3").avoid == ("zone A",)
+    assert read("avoid zone A, then go through gate 3").via == ("gate 3",)
+    assert read("do not go near the kitchen").avoid == ("kitchen",)
+    assert read("avoid the narrow corridor near the kitchen").avoid == ()
+    r = read("avoid the lobby quickly")  # the avoid cue's scope ends with its object
+    assert (r.avoid, r.pace) == (("lobby",), "rapid")
 
 
 PLACES = {"kitchen": ["kitchenette"], "server room": ["data room"], "lobby": ["foyer"]}
