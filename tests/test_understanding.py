@@ -20,7 +20,7 @@ from igprm.understanding import api
 from igprm.understanding.adapter import Adapter, AdaptedEmbedder, AdapterConfig, check_base, train_adapter
 from igprm.understanding.reader import Reader
 from igprm.understanding.registry import (ADAPTER_FILE, READER_FILE, adapted_embedder, bundled_dir,
-                                          bundled_envs, ensure_registered, split_ref)
+                                          bundled_envs, split_ref)
 from igprm.understanding.report import build_report, leakage_check
 
 TINY = [("take the narrow gap", "narrow"), ("squeeze through small openings", "narrow"),
@@ -159,8 +159,6 @@ def test_registered_names_resolve(tiny_adapter: Adapter, tmp_path: Path,
                                   monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(registry, "_FACTORIES", dict(registry._FACTORIES))
     monkeypatch.setattr(registry, "_SHARED", {})
-    ensure_registered()
-    ensure_registered()  # idempotent
     path = tiny_adapter.save(tmp_path / "a.npz")
     from igprm.embed import get_embedder
 

@@ -74,11 +74,9 @@ def _report_reader(model: str | None, env: str, corpus: str):  # -> Reader
     from igprm.errors import ParameterError
     from igprm.understanding.api import load_reader, reader_for
     from igprm.understanding.reader import Reader
-    from igprm.understanding.registry import ensure_registered
 
     if model is None:
         return load_reader(env)
-    ensure_registered()
     path = Path(model)
     is_embedder = not path.suffix and (model in registered_embedders() or ":" in model)
     if is_embedder:

@@ -24,15 +24,10 @@ from igprm.embed.http import OpenAIEmbedder
 from igprm.embed.minilm import MiniLMEmbedder
 from igprm.embed.projection import DEFAULT_DIM, Projection
 from igprm.embed.reading import ReadingEmbedder
-from igprm.embed.registry import get_embedder, register_embedder, registered_embedders
-
-register_embedder("minilm", MiniLMEmbedder)
-register_embedder(MiniLMEmbedder.name, MiniLMEmbedder)
-register_embedder("openai", OpenAIEmbedder)
-register_embedder("reading", ReadingEmbedder)
+from igprm.embed.registry import BUILTIN_EMBEDDERS, get_embedder, register_embedder, registered_embedders
 
 __all__ = [
-    "DEFAULT_DIM", "MAX_INSTRUCTION_CHARS", "CacheInfo", "CachedEmbedder", "Embedder",
+    "BUILTIN_EMBEDDERS", "DEFAULT_DIM", "MAX_INSTRUCTION_CHARS", "CacheInfo", "CachedEmbedder", "Embedder",
     "MiniLMEmbedder", "OpenAIEmbedder", "Projection", "ReadingEmbedder", "check_instruction", "check_instructions",
     "get_embedder", "register_embedder", "registered_embedders",
 ]

@@ -1,6 +1,9 @@
 """Embedders by name: ``get_embedder("minilm")``, ``get_embedder("openai", model=...)``.
 
-New embedders enter with :func:`register_embedder`. A name of the form ``"prefix:rest"``
+Every embedder igprm ships is declared once, in :data:`BUILTIN_EMBEDDERS` (name -> the
+``module:factory`` that builds it), and imported only when first asked for: importing
+this registry registers nothing and loads no model. Users add their own with
+:func:`register_embedder`. A name of the form ``"prefix:rest"``
 whose prefix is registered calls that factory with ``model=rest``; so the name an embedder
 stores in a checkpoint (``"openai:text-embedding-3-small"``, ``"all-MiniLM-L6-v2"``) finds
 it again.
@@ -36,7 +39,7 @@ def register_embedder(name: str, factory: EmbedderFactory, *, replace: bool = Fa
     if not callable(factory):
         raise ParameterError(f"embedder factory for {name!r} is not callable")
     with _LOCK:
-        if name in _FACTORIES and not replace:
+        if (name in _FACTORIES or name in BUILTIN_EMBEDDERS) and not replace:
             raise ParameterError(f"an embedder named {name!r} is already registered")
         old = _FACTORIES.get(name)
         _FACTORIES[name] = factory
@@ -45,41 +48,52 @@ def register_embedder(name: str, factory: EmbedderFactory, *, replace: bool = Fa
 
 
 def registered_embedders() -> tuple[str, ...]:
-    """The registered names, sorted."""
-    return tuple(sorted(_FACTORIES))
+    """The registered and declared names, sorted."""
+    return tuple(sorted(set(_FACTORIES) | set(BUILTIN_EMBEDDERS)))
 
 
-#: Modules that register further embedders when imported-and-called (adapted encoders and
-#: extra base encoders live in igprm.understanding); loaded on the first unknown name.
-_PLUGINS: tuple[str, ...] = ("igprm.understanding.registry",)
-_plugins_loaded = False
+#: The embedders igprm ships: name -> "module:factory" (imported on first use).
+BUILTIN_EMBEDDERS: dict[str, str] = {
+    "minilm": "igprm.embed.minilm:MiniLMEmbedder",
+    "all-MiniLM-L6-v2": "igprm.embed.minilm:MiniLMEmbedder",
+    "openai": "igprm.embed.http:OpenAIEmbedder",
+    "reading": "igprm.embed.reading:ReadingEmbedder",
+    "minilm+adapter": "igprm.understanding.registry:minilm_adapted",
+    "mpnet+adapter": "igprm.understanding.registry:mpnet_adapted",
+    "mpnet": "igprm.understanding.encoders:MPNetEmbedder",
+    "all-mpnet-base-v2": "igprm.understanding.encoders:MPNetEmbedder",
+}
 
 
-def _load_plugins() -> None:
-    global _plugins_loaded
-    if _plugins_loaded:
-        return
-    _plugins_loaded = True
+def _factory(name: str) -> EmbedderFactory | None:
+    """The factory registered or declared as ``name`` (None when there is none)."""
+    with _LOCK:
+        if name in _FACTORIES:
+            return _FACTORIES[name]
+    target = BUILTIN_EMBEDDERS.get(name)
+    if target is None:
+        return None
     import importlib
 
-    for module in _PLUGINS:
-        importlib.import_module(module).ensure_registered()
+    module, _, attr = target.partition(":")
+    factory = getattr(importlib.import_module(module), attr)
+    with _LOCK:
+        return _FACTORIES.setdefault(name, factory)
 
 
 def _resolve(name: str, options: dict[str, Any]) -> tuple[EmbedderFactory, dict[str, Any]]:
     if not isinstance(name, str):
         raise ModelError(f"embedder name must be a string, got {type(name).__name__}")
-    if name not in _FACTORIES and name.partition(":")[0] not in _FACTORIES:
-        _load_plugins()
-    factory = _FACTORIES.get(name)
+    factory = _factory(name)
     if factory is not None:
         return factory, options
     prefix, sep, rest = name.partition(":")
-    if sep and rest and prefix in _FACTORIES:
+    prefix_factory = _factory(prefix) if sep and rest else None
+    if prefix_factory is not None:
         if "model" in options and options["model"] != rest:
             raise ParameterError(f"embedder {name!r} names model {rest!r} but model="
                                  f"{options['model']!r} was given too")
-        return _FACTORIES[prefix], {**options, "model": rest}
+        return prefix_factory, {**options, "model": rest}
     raise ModelError(f"unknown embedder {name!r}; registered: {', '.join(registered_embedders())}")
 
 

@@ -248,9 +248,7 @@ class Reader:
 def _resolve_embedder(embedder: Any) -> Any:
     if isinstance(embedder, str):
         from igprm.embed import get_embedder
-        from igprm.understanding.registry import ensure_registered
 
-        ensure_registered()
         return get_embedder(embedder)
     if not all(hasattr(embedder, a) for a in ("name", "dim", "embed")):
         raise ParameterError("embedder must be a registered name or an object with name, dim and embed")

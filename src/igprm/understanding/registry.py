@@ -4,7 +4,7 @@ Bundled files live in ``igprm/data/adapters/<env>/``: ``adapter.npz`` (an
 :class:`~igprm.understanding.adapter.Adapter`) and ``reader.npz`` (a
 :class:`~igprm.understanding.reader.Reader` over the adapted embeddings).
 
-Embedder names (registered in :mod:`igprm.embed`'s registry by :func:`ensure_registered`):
+Embedder names (declared in :data:`igprm.embed.registry.BUILTIN_EMBEDDERS`):
 
 - ``"minilm+adapter:<env>"``: MiniLM with the bundled adapter of ``<env>``;
 - ``"minilm+adapter:<env>@<hash>"``: the same, refused unless the bundled adapter's hash
@@ -17,7 +17,6 @@ Embedder names (registered in :mod:`igprm.embed`'s registry by :func:`ensure_reg
 from __future__ import annotations
 
 import re
-import threading
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -29,7 +28,6 @@ ADAPTERS_DIR = "data/adapters"
 ADAPTER_FILE = "adapter.npz"
 READER_FILE = "reader.npz"
 _HASH = re.compile(r"^[0-9a-f]{6,64}$")
-_LOCK = threading.Lock()
 
 
 def bundled_dir(env: str) -> Path:
@@ -84,30 +82,14 @@ def adapted_embedder(base: str, model: str, **options: Any) -> Any:
     return AdaptedEmbedder(adapter, ref, **options)
 
 
-def _minilm_adapted(model: str = "", **options: Any) -> Any:
+def minilm_adapted(model: str = "", **options: Any) -> Any:
+    """``"minilm+adapter:<ref>"``: MiniLM with the LoRA adapter ``ref`` (see :func:`adapted_embedder`)."""
     return adapted_embedder("minilm", model, **options)
 
 
-def _mpnet_adapted(model: str = "", **options: Any) -> Any:
+def mpnet_adapted(model: str = "", **options: Any) -> Any:
+    """``"mpnet+adapter:<ref>"``: mpnet with the LoRA adapter ``ref``."""
     return adapted_embedder("mpnet", model, **options)
-
-
-def _mpnet(**options: Any) -> Any:
-    from igprm.understanding.encoders import MPNetEmbedder
-
-    return MPNetEmbedder(**options)
-
-
-def ensure_registered() -> None:
-    """Register the adapted and extra embedders in :mod:`igprm.embed` (idempotent)."""
-    from igprm.embed import register_embedder, registered_embedders
-
-    with _LOCK:
-        have = set(registered_embedders())
-        for name, factory in (("minilm+adapter", _minilm_adapted), ("mpnet+adapter", _mpnet_adapted),
-                              ("mpnet", _mpnet), ("all-mpnet-base-v2", _mpnet)):
-            if name not in have:
-                register_embedder(name, factory)
 
 
 def adapted_name(env: str) -> str:
