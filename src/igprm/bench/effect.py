@@ -167,35 +167,52 @@ def synthetic_steps(grid: Any, clearance: np.ndarray, rng: np.random.Generator) 
 
 
 def _plan_all(grid: Any, text: str, model: Any, pairs: Sequence[tuple[np.ndarray, np.ndarray]], seed: int,
-              layers: Mapping[str, np.ndarray] | None) -> tuple[list[Any], str | None, dict[str, Any] | None]:
+              layers: Mapping[str, np.ndarray] | None, expert: bool = False
+              ) -> tuple[list[Any], str | None, dict[str, Any] | None]:
     """Paths (world (N, 2) or None) of every pair under ``text``; refusal message or None;
-    the reading the planner reported."""
+    the reading the planner reported. ``expert``: plan on the expert cost of the sentence's
+    reading (:func:`igprm.envs.building.building_cost`) instead of the model's."""
     from igprm.dropin import build_map_roadmap
     from igprm.errors import InstructionError
 
     try:
-        prepared = build_map_roadmap(grid, text, model=model, layers=layers, seed=seed)
+        if expert:
+            from igprm.envs.building import building_cost
+            from igprm.reading import read
+
+            reading = read(text)
+            cost = building_cost(grid.occupancy, grid.resolution, reading, layers)
+            prepared = build_map_roadmap(grid, cost=cost, layers=layers, seed=seed, scale=model.pixel_scale)
+            understood = {"reading": reading.to_dict()}
+        else:
+            prepared = build_map_roadmap(grid, text, model=model, layers=layers, seed=seed)
+            understood = getattr(prepared, "interpretation", None)
     except InstructionError as exc:
         return [None] * len(pairs), str(exc), None
     paths = []
     for s, g in pairs:
         res = prepared.query(s, g)
         paths.append(np.asarray(res.path_world, dtype=np.float64) if res.success else None)
-    understood = getattr(prepared, "interpretation", None)
     return paths, None, understood
 
 
 def run_effect_benchmark(*, maps: Sequence[str] = DEFAULT_MAPS, model: Any = "building", pairs: int = 20,
                          seed: int = 0, steps: bool = True, wide: Sequence[str] = WIDE_SENTENCES,
                          rapid: Sequence[str] = RAPID_SENTENCES, careful: Sequence[str] = CAREFUL_SENTENCES,
-                         progress: bool = False) -> dict[str, Any]:
-    """Run the benchmark (module docstring) and return its JSON object."""
+                         cost_source: str = "model", progress: bool = False) -> dict[str, Any]:
+    """Run the benchmark (module docstring) and return its JSON object. ``cost_source``:
+    "model" (the learned cost) or "expert" (the expert rule of each sentence's reading, at
+    the model's working scale: the reference the learned cost is measured against)."""
     from tqdm import tqdm
 
     from igprm.envs.building import clearance_m
     from igprm.mapio import bundled_map_path, load_map
+    from igprm.errors import ParameterError
     from igprm.model.costmodel import CostModel
 
+    if cost_source not in ("model", "expert"):
+        raise ParameterError(f"cost_source must be 'model' or 'expert', got {cost_source!r}")
+    expert = cost_source == "expert"
     t0 = time.perf_counter()
     cost_model = model if isinstance(model, CostModel) else (
         CostModel.pretrained(model, runtime="auto") if model in CostModel.available_pretrained()
@@ -215,7 +232,7 @@ def run_effect_benchmark(*, maps: Sequence[str] = DEFAULT_MAPS, model: Any = "bu
         results: dict[str, list[list[Any]]] = {"wide": [], "rapid": []}
         for kind, texts in (("wide", wide), ("rapid", rapid)):
             for text in texts:
-                paths, refused, understood = _plan_all(grid, text, cost_model, queries, seed, None)
+                paths, refused, understood = _plan_all(grid, text, cost_model, queries, seed, None, expert)
                 if refused:
                     refusals.append({"map": name, "text": text, "message": refused})
                 if understood is not None:
@@ -240,7 +257,7 @@ def run_effect_benchmark(*, maps: Sequence[str] = DEFAULT_MAPS, model: Any = "bu
             for kind, texts in (("careful", careful), ("rapid", rapid)):
                 for text in texts:
                     paths, refused, understood = _plan_all(grid, text, cost_model, ok, seed,
-                                                           {"step_height": layer})
+                                                           {"step_height": layer}, expert)
                     if refused:
                         refusals.append({"map": name, "text": text, "message": refused})
                     if understood is not None:
@@ -257,7 +274,8 @@ def run_effect_benchmark(*, maps: Sequence[str] = DEFAULT_MAPS, model: Any = "bu
         return sum(not r["crosses_step"] for r in rows) / len(rows) if rows else None
 
     out: dict[str, Any] = {
-        "bench": "effect", "maps": list(maps), "pairs": len(all_pairs), "seed": seed, **stat,
+        "bench": "effect", "cost_source": cost_source, "maps": list(maps), "pairs": len(all_pairs), "seed": seed,
+        **stat,
         "refusals": len(refusals), "refused": refusals,
         "failures": sum(e is None for p in all_pairs for k in ("wide", "rapid") for e in p[k]),
         "targets": {"clearance_held_frac": TARGET_FRACTION, "rapid_not_longer_frac": TARGET_FRACTION,
@@ -287,6 +305,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--pairs", type=int, default=20, help="start/goal pairs per map (20)")
     p.add_argument("--seed", type=int, default=0, help="seed of pairs, steps and roadmaps (0)")
     p.add_argument("--no-steps", action="store_true", help="skip the careful-vs-rapid step check")
+    p.add_argument("--cost-source", choices=("model", "expert"), default="model",
+                   help="plan on the model's cost (default) or on the expert rule of each reading")
     p.add_argument("--json", action="store_true", help="print one JSON object as the last line")
     p.set_defaults(func=run)
 
@@ -297,7 +317,7 @@ def run(args: argparse.Namespace) -> int:
     if args.pairs < 1:
         raise ParameterError(f"--pairs must be a positive integer, got {args.pairs}")
     out = run_effect_benchmark(maps=args.maps, model=args.model, pairs=args.pairs, seed=args.seed,
-                               steps=not args.no_steps, progress=not args.json)
+                               steps=not args.no_steps, cost_source=args.cost_source, progress=not args.json)
     print(f"{out['pairs']} pairs on {', '.join(out['maps'])}: wide keeps clearance in "
           f"{_pct(out['clearance_held_frac'])}, rapid no longer in {_pct(out['rapid_not_longer_frac'])} "
           f"of {out['comparisons']} comparisons; {out['refusals']} refusals, {out['failures']} paths not found")

@@ -52,7 +52,7 @@ SCALE_M = 0.1
 #: "wide": passages narrower than 2 * R_WIDE_M are avoided; "narrow": d >= R_WIDE_M avoided.
 R_WIDE_M = 0.6
 #: "wide": keep this clear of walls.
-WALL_MARGIN_M = 0.45
+WALL_MARGIN_M = 0.55
 #: "careful": keep this clear of obstacles.
 CAREFUL_MARGIN_M = 0.35
 #: "careful": keep this clear of the steps the robot must not climb.
