@@ -48,10 +48,12 @@ def test_igprm_model_train_stays_the_function_after_the_submodule_is_imported():
 
 
 def test_plan_defaults_repeated_for_a_light_parser_match_the_pipeline():
-    from igprm.commands.plan import DEFAULT_MAP_K
+    from igprm.commands.plan import DEFAULT_MAP_K, PLANNERS
     from igprm.dropin import DEFAULT_MAP_K as PIPELINE_K
+    from igprm.planning.api import PLANNERS as PLANNER_TABLE
 
     assert DEFAULT_MAP_K == PIPELINE_K
+    assert PLANNERS == PLANNER_TABLE
 
 
 _PLAN = """

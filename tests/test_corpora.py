@@ -31,7 +31,12 @@ from igprm.instructions import (
     robot_types,
     token_jaccard,
 )
-from igprm.instructions import templates
+import runpy
+from pathlib import Path
+from types import SimpleNamespace
+
+#: The corpus template generator is an authoring tool (tools/), not part of the wheel.
+templates = SimpleNamespace(**runpy.run_path(str(Path(__file__).resolve().parents[1] / "tools" / "corpus_templates.py")))
 from igprm.instructions.corpus import has_negation_cue
 
 

@@ -21,6 +21,8 @@ PATH_FORMATS = ("yaml", "json", "geojson")
 #: ``--k`` default: igprm.dropin.DEFAULT_MAP_K, repeated here so that building the parser
 #: does not import the pipeline (and scipy); tests/test_cold_start.py pins the two together.
 DEFAULT_MAP_K = 20
+#: ``--planner`` choices: igprm.planning.api.PLANNERS, repeated for the same reason (pinned too).
+PLANNERS = ("igprm", "prm", "astar")
 
 
 def add_map_arguments(p: argparse.ArgumentParser) -> None:
@@ -33,7 +35,7 @@ def add_map_arguments(p: argparse.ArgumentParser) -> None:
                                    "igprm.model.resolve.DEFAULT_MAP_MODEL)")
     p.add_argument("--cost", help="cost map file instead of an instruction (.npy or grey image at the "
                                   "map's resolution, values in [0, 1], 1 = avoid)")
-    p.add_argument("--planner", choices=("igprm", "prm", "astar"), default="igprm",
+    p.add_argument("--planner", choices=PLANNERS, default="igprm",
                    help="igprm (default), prm (plain shortest roadmap path) or astar (grid A*)")
     p.add_argument("--nodes", type=int, help="roadmap nodes (default: by free area, see --density)")
     p.add_argument("--density", type=float, default=DEFAULT_NODE_DENSITY,
