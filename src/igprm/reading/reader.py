@@ -235,11 +235,10 @@ def _clauses(items: list[_Item]) -> list[tuple[list[_Item], bool]]:
 class _ClauseReader:
     """Reads one clause into votes and place hits."""
 
-    def __init__(self, text: str, tokens: list[Token], has_steps: bool, table: PlaceTable | None):
+    def __init__(self, text: str, tokens: list[Token], has_steps: bool):
         self.text = text
         self.tokens = tokens
         self.has_steps = has_steps
-        self.table = table
 
     def span(self, first: _Item, last: _Item | None = None) -> str:
         last = last or first
@@ -599,7 +598,7 @@ def _read(text: str, table: PlaceTable | None) -> Reading:
     tokens = tokenize(text)
     items = _items(tokens, table)
     has_steps = any(t.norm in g.STEP_WORDS for t in tokens)
-    reader = _ClauseReader(text, tokens, has_steps, table)
+    reader = _ClauseReader(text, tokens, has_steps)
     votes: list[_Vote] = []
     hits: list[_PlaceHit] = []
     spans: list[str] = []
