@@ -225,6 +225,9 @@ ALSO: dict[str, tuple[str, str, float]] = {
 }
 #: Nouns of a passage's width ("maximise the width") and of a route's length ("minimise the distance").
 WIDTH_NOUNS = frozenset("width widths size sizes breadth clearance margin margins".split())
+#: Quantity words that scale the next width or length noun up or down ("the greatest clearance").
+SCALE_UP = frozenset("greatest most more maximum max maximal largest biggest bigger larger extra".split())
+SCALE_DOWN = frozenset("least less minimum min minimal smallest fewest lowest".split())
 LENGTH_NOUNS = frozenset("distance length time travel detour detours metres meters".split())
 #: Question words after which a negated or dismissed clause says "any will do".
 QUESTION_WORDS = frozenset("which how whether what".split())

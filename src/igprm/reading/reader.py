@@ -330,6 +330,8 @@ class _ClauseReader:
                 continue
             if item.norm in g.QUESTION_WORDS and parity + objparity > 0:
                 dismissed = True
+            if item.norm in g.SCALE_UP or item.norm in g.SCALE_DOWN:
+                scale = 1 if item.norm in g.SCALE_UP else -1
             if object_scope is not None and k > 0 and items[k - 1].kind in ("word", "place") \
                     and items[k - 1].norm not in g.DETERMINERS and items[k - 1].norm not in g.INDEFINITES \
                     and not items[k - 1].norm.endswith("ing") \
