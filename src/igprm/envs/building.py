@@ -141,29 +141,51 @@ def _within(mask: np.ndarray, radius_px: float) -> np.ndarray:
     return ndimage.distance_transform_edt(~mask) <= radius_px
 
 
-def rule_masks(occupancy: Any, resolution: float, layers: Mapping[str, Any] | None = None
-               ) -> dict[str, np.ndarray]:
-    """The bool (H, W) masks the rules combine (module docstring), keyed by :data:`MASKS`.
+def masks_needed(fields: Any) -> tuple[str, ...]:
+    """The :data:`MASKS` a reading's cost combines (none for rapid or nothing said)."""
+    f = reading_fields(fields)
+    out: list[str] = []
+    if f["passage"] == "wide":
+        out += ["near_wall", "narrow_passage"]
+    elif f["passage"] == "narrow":
+        out.append("open_core")
+    if f["pace"] == "careful":
+        out += ["near_obstacle", "steps_high" if f["robot"] == "legged" else "steps_any"]
+    return tuple(out)
+
+
+def rule_masks(occupancy: Any, resolution: float, layers: Mapping[str, Any] | None = None,
+               names: Sequence[str] = MASKS) -> dict[str, np.ndarray]:
+    """The bool (H, W) masks the rules combine (module docstring), keyed by :data:`MASKS`
+    (only ``names``, so a reading pays for the distance transforms it needs).
 
     ``steps_any``/``steps_high`` (steps plus :data:`STEP_MARGIN_M`) are present only when
     ``layers`` holds ``step_height``; other layers are ignored.
     """
     occ = _check_occupancy(occupancy)
     res = _check_resolution(resolution)
-    free = ~occ
-    d = clearance_m(occ, res)
-    core = free & (d >= R_WIDE_M)
-    covered = free & _within(core, R_WIDE_M / res)
-    out = {
-        "near_wall": free & (d < WALL_MARGIN_M),
-        "narrow_passage": free & ~covered,
-        "open_core": core,
-        "near_obstacle": free & (d < CAREFUL_MARGIN_M),
-    }
+    want = set(names)
+    h = None
     if layers is not None and STEP_LAYER in layers:
         h = check_step_layer(layers[STEP_LAYER], occ.shape)
-        out["steps_any"] = _within(h > 0, STEP_MARGIN_M / res)
-        out["steps_high"] = _within(h >= HIGH_STEP, STEP_MARGIN_M / res)
+    free = ~occ
+    out: dict[str, np.ndarray] = {}
+    if want & {"near_wall", "narrow_passage", "open_core", "near_obstacle"}:
+        d = clearance_m(occ, res)
+        core = free & (d >= R_WIDE_M)
+        if "near_wall" in want:
+            out["near_wall"] = free & (d < WALL_MARGIN_M)
+        if "narrow_passage" in want:
+            out["narrow_passage"] = free & ~_within(core, R_WIDE_M / res)
+        if "open_core" in want:
+            out["open_core"] = core
+        if "near_obstacle" in want:
+            out["near_obstacle"] = free & (d < CAREFUL_MARGIN_M)
+    if h is not None:
+        if "steps_any" in want:
+            out["steps_any"] = _within(h > 0, STEP_MARGIN_M / res)
+        if "steps_high" in want:
+            out["steps_high"] = _within(h >= HIGH_STEP, STEP_MARGIN_M / res)
     return out
 
 
@@ -200,7 +222,8 @@ def building_cost(occupancy: Any, resolution: float, fields: Any,
         InstructionError: a field value outside the reading's vocabulary.
     """
     occ = _check_occupancy(occupancy)
-    return compose_cost(occ, rule_masks(occ, resolution, layers), fields)
+    masks = rule_masks(occ, resolution, layers, masks_needed(fields))
+    return compose_cost(occ, masks, fields)
 
 
 def expert_cost_for_grid(grid: Any, fields: Any) -> np.ndarray:
