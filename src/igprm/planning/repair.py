@@ -174,9 +174,11 @@ def find_bridges(points: np.ndarray, edges: np.ndarray, peaks: np.ndarray, occup
         keep_e &= peaks < level
     e = edges[keep_e]
     ncomp, comp = connected_components(_node_graph(n, e), directed=False)
+    nodes = np.flatnonzero(inside)
+    if comp[nodes].min() == comp[nodes].max():          # one component: nothing to join
+        return empty
     labels, nlab = ndimage.label(mask)
     region = labels.ravel()[cells]
-    nodes = np.flatnonzero(inside)
     # Regions with nodes of two or more components (most roadmaps have none: stop early).
     key = np.unique(region[nodes].astype(np.int64) * ncomp + comp[nodes])
     reg_of_key = key // ncomp
