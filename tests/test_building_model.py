@@ -105,3 +105,19 @@ def test_clearance_channel_counts_pixels_to_the_nearest_obstacle():
     assert got[10, 20] == pytest.approx(8.0)                                # clipped at K
     diag = float(got[14, 14])  # Euclidean 5.66 px - 1; the octagonal metric is within a pixel
     assert abs(diag - (np.hypot(4, 4) - 1)) <= 1.0
+
+
+def test_predict_resamples_a_fine_map_to_the_model_scale(trained, monkeypatch):
+    import igprm.embed.reading as reading
+
+    from igprm.model.costmodel import CostModel
+
+    monkeypatch.setattr(reading, "_reader", lambda: fake_read)
+    model = CostModel.load(trained, embedder=reading.ReadingEmbedder())
+    occ = np.zeros((60, 80), dtype=bool)
+    occ[28:32, :50] = True
+    coarse = model.predict(Grid(occ, 0.1), "wide")
+    fine = model.predict(Grid(np.repeat(np.repeat(occ, 2, 0), 2, 1), 0.05), "wide")
+    assert fine.shape == (120, 160)
+    # the 0.05 m/px map is halved to the model's 0.1 m/px: each fine cell takes its coarse cell's cost
+    np.testing.assert_allclose(fine[::2, ::2], coarse, atol=1e-5)

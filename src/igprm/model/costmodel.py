@@ -379,6 +379,12 @@ class CostModel:
                 ``step_height`` for indoor models) or a bool occupancy array (H, W).
             instruction: a non-empty sentence.
 
+        A reading-conditioned model (the building model, ``data.condition == "label"``)
+        works on any map: a :class:`~igprm.grid.Grid` is resampled by an integer factor to
+        the model's pixel scale (:mod:`igprm.resample`), predicted in tiles, and the cost
+        returned at the grid's own resolution and shape; a missing ``step_height`` layer is
+        read as flat floor.
+
         Raises:
             ModelError: the grid's layers differ from the model's.
             InstructionError: empty or non-string instruction.
@@ -387,8 +393,20 @@ class CostModel:
         from igprm.embed import check_instruction
 
         text = check_instruction(instruction)
+        if self.data.get("condition") == "label" and isinstance(grid, Grid):
+            return self._predict_at_scale(grid, text)
         maps = self._map_input(grid)[None]
         return self.predict_embedded(maps, self.embed(text))[0]
+
+    def _predict_at_scale(self, grid: Grid, text: str) -> np.ndarray:
+        """:meth:`predict` of a reading-conditioned model: resample, tile, back (docstring there)."""
+        from igprm.resample import choose_resampling, cost_to_original, predict_cost, resample_grid
+
+        rs = choose_resampling(grid.resolution, self.pixel_scale)
+        working = resample_grid(grid, rs)
+        self.map_channels(working)  # checks the layers the model reads
+        cost = predict_cost(self, working, text)
+        return cost_to_original(cost, rs, grid.shape)
 
     def predict_batch(self, grids: Sequence[Grid | np.ndarray], instructions: Sequence[str]) -> list[np.ndarray]:
         """Cost maps for pairs ``(grids[i], instructions[i])``: a list of float32 (H_i, W_i).
