@@ -21,8 +21,8 @@ torch's allocations) and its cold start are its own:
 * ``replan`` (scale 1 only, ``queries`` > 0): replanning on the prepared map, warm, in the
   same process: ``query_ms`` the median wall time of :meth:`MapRoadmap.query` for
   ``queries`` new start/goal pairs (seeded random free cells of the map's largest free
-  region; ``query_refined_ms`` the same with path refinement on, see
-  :mod:`igprm.planning.smoothing`), and ``sentence_ms`` the median time to prepare the same
+  region) with path refinement off, ``query_refined_ms`` the same with it on
+  (:mod:`igprm.planning.smoothing`), and ``sentence_ms`` the median time to prepare the same
   loaded map for a new sentence (:data:`REPLAN_SENTENCES`, each once: reading, relevance,
   resampling, cost prediction, roadmap), with the median of each stage.
 * ``torch_imported``: whether the measured process imported torch at all (it does not when
@@ -137,11 +137,13 @@ def replanning(spec: dict[str, Any], prepared: Any) -> dict[str, Any]:
     rng = np.random.default_rng(0)
     pairs = cells[rng.integers(len(cells), size=(int(spec["queries"]), 2))]
     times, refined, found = [], [], 0
-    smooth = replace(prepared, refine=True) if hasattr(prepared, "refine") else None
+    raw, smooth = prepared, None
+    if hasattr(prepared, "refine"):   # the raw roadmap path, and the refined one
+        raw, smooth = replace(prepared, refine=False), replace(prepared, refine=True)
     for a, b in pairs:
         s, g = (float(a[1]) + 0.5, float(a[0]) + 0.5), (float(b[1]) + 0.5, float(b[0]) + 0.5)
         t = time.perf_counter()
-        res = prepared.query(s, g, pixels=True)
+        res = raw.query(s, g, pixels=True)
         times.append((time.perf_counter() - t) * 1e3)
         found += bool(res.success)
         if smooth is not None:

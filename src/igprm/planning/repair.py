@@ -293,6 +293,22 @@ def join_by_grid(point: np.ndarray, points: np.ndarray, occupancy: np.ndarray, c
     return Join(node, chain[keep[1:-1]], float(wts.sum()))
 
 
+def _one_component(nodes: np.ndarray, ptr: np.ndarray, nbr: np.ndarray, use: np.ndarray,
+                   comp: np.ndarray) -> np.ndarray:
+    """bool (len(nodes),): whether the used neighbours (``nbr[ptr[v]:ptr[v + 1]]`` where
+    ``use``) of each node lie in one component of ``comp`` (vacuously true for none)."""
+    counts = ptr[nodes + 1] - ptr[nodes]
+    idx = np.repeat(ptr[nodes], counts) + (np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts))
+    owner = np.repeat(np.arange(len(nodes)), counts)
+    keep = use[idx]
+    c, owner = comp[nbr[idx[keep]]], owner[keep]
+    lo = np.full(len(nodes), np.iinfo(np.int64).max)
+    hi = np.full(len(nodes), -1)
+    np.minimum.at(lo, owner, c)
+    np.maximum.at(hi, owner, c)
+    return (hi < 0) | (lo == hi)
+
+
 def safe_drops(n: int, edges: np.ndarray, cheap: np.ndarray | None, order: np.ndarray, m: int) -> np.ndarray:
     """``m`` nodes to drop from a roadmap of ``n`` nodes without splitting a component.
 
@@ -339,13 +355,11 @@ def safe_drops(n: int, edges: np.ndarray, cheap: np.ndarray | None, order: np.nd
         comp_cheap = comp
         if cheap is not None:
             _, comp_cheap = connected_components(_node_graph(n, edges[live & cheap]), directed=False)
-        for v in batch:
-            nb, fl = b[ptr[v]:ptr[v + 1]], flag[ptr[v]:ptr[v + 1]]
-            keep = ~gone[nb]
-            ok = len(np.unique(comp[nb[keep]])) <= 1
-            if ok and cheap is not None:
-                ok = len(np.unique(comp_cheap[nb[keep & fl]])) <= 1
-            if ok:
+        ok = _one_component(np.asarray(batch), ptr, b, ~gone[b], comp)
+        if cheap is not None:
+            ok &= _one_component(np.asarray(batch), ptr, b, ~gone[b] & flag, comp_cheap)
+        for v, good in zip(batch, ok.tolist()):
+            if good:
                 dropped[v] = True
                 count += 1
             else:

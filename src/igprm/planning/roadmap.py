@@ -372,8 +372,9 @@ def _repair(occ: np.ndarray, cost: np.ndarray | None, maps: CollisionMaps, coste
         b = np.concatenate(near)
         key = np.unique(np.minimum(a, b) * len(points) + np.maximum(a, b))
         key = key[(key // len(points)) != (key % len(points))]
-        have = edges[:, 0] * len(points) + edges[:, 1]
-        key = key[~np.isin(key, have)]
+        have = np.sort(edges[:, 0] * len(points) + edges[:, 1])
+        at = np.minimum(np.searchsorted(have, key), len(have) - 1)
+        key = key[have[at] != key] if len(have) else key
         if len(key):
             cand = np.stack(np.divmod(key, len(points)), axis=1).astype(np.intp)
             ok, w, pk = check(points[cand[:, 0]], points[cand[:, 1]])
