@@ -256,7 +256,8 @@ def routes(app: Any) -> list[tuple[str, str]]:
     return out + [("GET", "/static/{name}"), ("GET", "/api/{name}")]
 
 
-def random_request(rng: random.Random, app: Any, state: State, seeds: Seeds) -> tuple[str, str, dict[str, Any]]:
+def random_request(rng: random.Random, app: Any, state: State, seeds: Seeds) -> tuple[str, str, dict[str, Any], str]:
+    """(method, url, request arguments, route template) of one random request."""
     pick = rng.random()  # the routes that take bodies get most of the requests
     if pick < 0.4:
         method, template = "POST", "/api/plan"
@@ -292,13 +293,14 @@ def random_request(rng: random.Random, app: Any, state: State, seeds: Seeds) -> 
         kwargs = regions_request(rng, seeds)
     elif method in ("POST", "PUT", "PATCH"):
         kwargs = {"content": broken_json(rng), "headers": {"content-type": "application/json"}}
-    return method, url, kwargs
+    return method, url, kwargs, template
 
 
 @dataclass
 class ApiReport:
     requests: int = 0
     statuses: Counter = field(default_factory=Counter)
+    by_route: dict[str, Counter] = field(default_factory=dict)
     failures: list[dict[str, Any]] = field(default_factory=list)
     slowest_s: float = 0.0
 
@@ -326,7 +328,7 @@ def fuzz_api(client: TestClient, seeds: Seeds, requests: int, seed: int) -> ApiR
     state = State()
     for i in range(requests):
         rng = random.Random(f"{seed}:api:{i}")
-        method, url, kwargs = random_request(rng, client.app, state, seeds)
+        method, url, kwargs, template = random_request(rng, client.app, state, seeds)
         t = time.perf_counter()
         try:
             res = client.request(method, url, **kwargs)
@@ -338,6 +340,7 @@ def fuzz_api(client: TestClient, seeds: Seeds, requests: int, seed: int) -> ApiR
         report.slowest_s = max(report.slowest_s, elapsed)
         report.requests += 1
         report.statuses[res.status_code] += 1
+        report.by_route.setdefault(f"{method} {template}", Counter())[res.status_code] += 1
         why = check_answer(res)
         if why is None and elapsed > REQUEST_TIME_LIMIT_S:
             why = f"took {elapsed:.1f} s"
@@ -420,3 +423,32 @@ def test_check_answer_refuses_500s_and_bare_4xx() -> None:
     assert "status 500" in check_answer(Res(JSONResponse({"error": "x", "detail": "y"}, status_code=500)))
     assert "without JSON" in check_answer(Res(PlainTextResponse("Bad Request", status_code=400)))
     assert "without error/detail" in check_answer(Res(JSONResponse({"detail": ""}, status_code=400)))
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python tests/test_fuzz_api.py --requests N --seed S [--model-free]``: one fuzz run,
+    its status counts and failures as one JSON line (the numbers in docs/fuzzing.md)."""
+    import argparse
+    import tempfile
+
+    parser = argparse.ArgumentParser(description="fuzz the igprm web API")
+    parser.add_argument("--requests", type=int, default=LONG_REQUESTS)
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--model-free", action="store_true", help="plan without the cost network (ModelFreeEngine)")
+    args = parser.parse_args(argv)
+    t = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        report = _run(make_seeds(Path(tmp)), args.requests, args.seed,
+                      engine=ModelFreeEngine if args.model_free else PlanEngine)
+    statuses = dict(sorted(report.statuses.items()))
+    print(json.dumps({"requests": report.requests, "statuses": statuses,
+                      "2xx": sum(n for s, n in statuses.items() if 200 <= s < 300),
+                      "4xx": sum(n for s, n in statuses.items() if 400 <= s < 500),
+                      "5xx": sum(n for s, n in statuses.items() if s >= 500), "failures": report.failures[:20],
+                      "by_route": {k: dict(sorted(v.items())) for k, v in sorted(report.by_route.items())},
+                      "slowest_s": round(report.slowest_s, 3), "wall_s": round(time.perf_counter() - t, 1)}))
+    return 1 if report.failures else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
