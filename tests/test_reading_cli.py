@@ -130,3 +130,18 @@ def test_reader_meets_the_targets_on_the_unseen_split() -> None:
     scores = reading_scores("unseen")
     assert scores["acc"] >= 0.95
     assert scores["negation_acc"] >= 0.90 and scores["composite_acc"] >= 0.90
+
+
+@pytest.mark.slow  # needs WordNet (apt wordnet-base wordnet-sense-index) and nltk; ~40 s
+def test_lexicon_is_reproduced_by_its_build_script(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    pytest.importorskip("nltk")
+    if not Path("/usr/share/wordnet/index.sense").is_file():
+        pytest.skip("WordNet is not installed")
+    tool = runpy.run_path(str(ROOT / "tools" / "build_lexicon.py"))
+    data = ROOT / "src/igprm/reading/data"
+    for name, filename in (("OUT", "lexicon.json"), ("KNOWN_OUT", "known_words.txt.gz"),
+                           ("VERBS_OUT", "verbs.txt.gz")):
+        monkeypatch.setitem(tool["main"].__globals__, name, tmp_path / filename)
+    tool["main"]()
+    for filename in ("lexicon.json", "known_words.txt.gz", "verbs.txt.gz"):
+        assert (tmp_path / filename).read_bytes() == (data / filename).read_bytes(), filename

@@ -205,7 +205,11 @@ def dominant(wn, word: str, synset, pos: str) -> bool:
 def main() -> None:
     data_dir = wordnet_data_dir()
     os.environ["NLTK_DATA"] = str(data_dir)
-    from nltk.corpus import wordnet as wn  # noqa: PLC0415 (needs NLTK_DATA first)
+    import nltk  # noqa: PLC0415 (needs NLTK_DATA first)
+
+    if str(data_dir) not in nltk.data.path:  # nltk imported earlier read NLTK_DATA already
+        nltk.data.path.insert(0, str(data_dir))
+    from nltk.corpus import wordnet as wn  # noqa: PLC0415
 
     opposite = {"wide": "narrow", "narrow": "wide", "rapid": "careful", "careful": "rapid",
                 "wheeled": "legged", "legged": "wheeled"}
