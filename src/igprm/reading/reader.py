@@ -28,9 +28,10 @@ from igprm.embed.base import check_instruction
 from igprm.errors import InstructionError
 from igprm.reading import grammar as g
 from igprm.reading.fields import FIELD_VALUES, FIELDS
-from igprm.reading.lexicon import TYPO_FACTOR, Entry, is_verb, lookup, stems
-from igprm.reading.places import MAX_NAME_WORDS, PlaceTable, match_at, place_table
-from igprm.reading.tokens import PUNCT, Token, tokenize
+from igprm.reading.clauses import Item, clauses_of, has_cue, imperative, items_of
+from igprm.reading.lexicon import TYPO_FACTOR, Entry, lookup
+from igprm.reading.places import MAX_NAME_WORDS, PlaceTable, place_table
+from igprm.reading.tokens import Token, tokenize
 
 logger = logging.getLogger(__name__)
 
@@ -87,18 +88,6 @@ class Reading:
 
 
 @dataclass
-class _Item:
-    kind: str            # "cue", "field", "place", "word", "punct"
-    start: int           # token index range [start, end)
-    end: int
-    norm: str            # the normalised words joined by spaces
-    cue: g.Cue | None = None
-    entry: Entry | None = None
-    place: str | None = None
-    corrected: bool = False
-
-
-@dataclass
 class _Vote:
     field: str
     value: str
@@ -115,123 +104,6 @@ class _PlaceHit:
     known: bool
 
 
-def _items(tokens: list[Token], table: PlaceTable | None) -> list[_Item]:
-    words = [t.norm for t in tokens]
-    out: list[_Item] = []
-    i = 0
-    while i < len(tokens):
-        tok = tokens[i]
-        if tok.norm in PUNCT:
-            out.append(_Item("punct", i, i + 1, tok.norm))
-            i += 1
-            continue
-        if table:
-            hit = match_at(table, words, i)
-            if hit is not None and all(w not in PUNCT for w in words[i:i + hit[1]]):
-                out.append(_Item("place", i, i + hit[1], " ".join(words[i:i + hit[1]]),
-                                 place=hit[0]))
-                i += hit[1]
-                continue
-        (n, cue), = _phrase_at(words, i)
-        if cue is not None:
-            text = " ".join(words[i:i + n])
-            corrected = any(t.corrected for t in tokens[i:i + n])
-            if cue.kind == "field":
-                entry = Entry(cue.field or "", cue.value or "", cue.weight, "phrase")
-                out.append(_Item("field", i, i + n, text, entry=entry, corrected=corrected))
-            else:
-                out.append(_Item("cue", i, i + n, text, cue=cue))
-        else:
-            found = None if tok.norm in g.STRUCTURE_WORDS else lookup(tok.norm)
-            if found is not None:
-                out.append(_Item("field", i, i + 1, tok.norm, entry=found[1], corrected=tok.corrected))
-            else:
-                out.append(_Item("word", i, i + 1, tok.norm))
-        i += n
-    return out
-
-
-def _phrase_at(words: list[str], i: int) -> list[tuple[int, g.Cue | None]]:
-    """[(length, cue)] of the longest grammar phrase at ``words[i]``, as typed or, failing
-    that, with its first word inflected ("avoiding", "steering clear of"); [(1, None)] when
-    there is none."""
-    longest = min(g.MAX_PHRASE, len(words) - i)
-    for n in range(longest, 0, -1):
-        cue = g.PHRASES.get(tuple(words[i:i + n]))
-        if cue is not None:
-            return [(n, cue)]
-    if words[i].isalpha():
-        for n in range(longest, 0, -1):
-            for base in stems(words[i])[1:]:
-                cue = g.PHRASES.get((base, *words[i + 1:i + n]))
-                if cue is not None and cue.kind != "field":
-                    return [(n, cue)]
-    return [(1, None)]
-
-
-def _starts_clause(item: _Item | None) -> bool:
-    if item is None:
-        return False
-    if item.kind == "cue" and item.cue is not None and item.cue.kind in ("neg", "dismiss"):
-        return True
-    return item.norm.split()[0] in g.CLAUSE_STARTS
-
-
-def _contrasts(before: list[_Item], after: list[_Item]) -> bool:
-    """Whether "over"/"than" sets two values of one field against each other ("the little
-    doorways over the more open ones")."""
-    said = {c.entry.field for c in before if c.kind == "field" and c.entry is not None}
-    for item in after:
-        if item.kind == "field" and item.entry is not None:
-            return item.entry.field in said & {"passage", "pace"}
-        if item.norm not in g.DETERMINERS and item.norm not in ("more", "less", "much"):
-            return False
-    return False
-
-
-def _clauses(items: list[_Item]) -> list[tuple[list[_Item], bool]]:
-    """(items, starts negated) per clause."""
-    clauses: list[tuple[list[_Item], bool]] = []
-    current: list[_Item] = []
-    negated = False
-
-    def close(next_negated: bool = False) -> None:
-        nonlocal current, negated
-        if current:
-            clauses.append((current, negated))
-        current, negated = [], next_negated
-
-    for k, item in enumerate(items):
-        nxt = items[k + 1] if k + 1 < len(items) else None
-        if item.kind == "punct":
-            prev = current[-1] if current else None
-            if (item.norm == "," and prev is not None and nxt is not None
-                    and prev.kind == "field" and nxt.kind == "field" and prev.entry and nxt.entry
-                    and (prev.entry.field, prev.entry.value) == (nxt.entry.field, nxt.entry.value)):
-                continue  # "tight, cramped gaps": one list of adjectives
-            close()
-            continue
-        if item.kind == "cue" and item.cue is not None:
-            if item.cue.kind == "boundary":
-                close()
-                continue
-            if item.cue.kind == "contrast":
-                close(True)
-                continue
-        if item.norm in ("and", "or", "and then", "plus") and _starts_clause(nxt):
-            close()
-            continue
-        if item.norm in ("by", "using") and nxt is not None and nxt.norm.endswith("ing"):
-            close()  # "keep your distance from the walls by crossing at the widest points"
-            continue
-        if item.norm in ("over", "than", "beats", "beat", "trumps") and _contrasts(current, items[k + 1:k + 4]):
-            close(True)
-            continue
-        current.append(item)
-    close()
-    return clauses
-
-
 class _ClauseReader:
     """Reads one clause into votes and place hits."""
 
@@ -240,21 +112,21 @@ class _ClauseReader:
         self.tokens = tokens
         self.has_steps = has_steps
 
-    def span(self, first: _Item, last: _Item | None = None) -> str:
+    def span(self, first: Item, last: Item | None = None) -> str:
         last = last or first
         return self.text[self.tokens[first.start].start:self.tokens[last.end - 1].end]
 
-    def join(self, first: _Item, last: _Item) -> str:
+    def join(self, first: Item, last: Item) -> str:
         """The span from ``first`` to ``last`` when they are close, else both with "…"."""
         if last.start - first.end <= 2:
             return self.span(first, last)
         return f"{self.span(first)} \u2026 {self.span(last)}"
 
-    def is_step(self, item: _Item) -> bool:
+    def is_step(self, item: Item) -> bool:
         return item.norm in g.STEP_WORDS or (
             self.has_steps and item.norm in ("ones", "stuff", "one", "them", "it", "those", "these"))
 
-    def read(self, items: list[_Item], negated: bool, index: int, last_passage: str | None
+    def read(self, items: list[Item], negated: bool, index: int, last_passage: str | None
              ) -> tuple[list[_Vote], list[_PlaceHit], list[str], str | None]:
         """(votes, place hits, place spans) of one clause; ``negated``: the clause follows a
         contrast ("rather than ..."); ``last_passage``: the latest passage value of the
@@ -265,11 +137,11 @@ class _ClauseReader:
         step_votes: list[_Vote] = []
         places: list[_PlaceHit] = []
         spans: list[str] = []
-        boost = g.IMPERATIVE_BOOST if _imperative(items) else 1.0
+        boost = g.IMPERATIVE_BOOST if imperative(items) else 1.0
         parity = 1 if negated else 0      # forward negations so far
         objparity = 0                     # "around": negates steps, walls, places only
         local = 0                         # "less", "minimise": the next field word only
-        negators: list[_Item] = []
+        negators: list[Item] = []
         last_kind = ""                    # kind of the latest negation ("neg", "avoid", ...)
         dismissed = ignored = traverse = close = False
         scale = 0                         # +1 after "maximise", -1 after "minimise"
@@ -414,7 +286,7 @@ class _ClauseReader:
             spans.append(hit.span)
         return votes, places, spans, mentioned
 
-    def listed_places(self, items: list[_Item], kind: str) -> list[_PlaceHit]:
+    def listed_places(self, items: list[Item], kind: str) -> list[_PlaceHit]:
         """Places of a clause that only continues a list ("..., then the lab", "and the
         terrace too"): the earlier clause's place cue ``kind`` carries over."""
         words = [it for it in items if it.norm not in g.LIST_WORDS and it.norm not in g.DETERMINERS]
@@ -426,7 +298,7 @@ class _ClauseReader:
             return []
         return self._names(items, 0, len(items), kind)
 
-    def _robot(self, items: list[_Item], k: int, entry: Entry, weight: float, index: int) -> _Vote:
+    def _robot(self, items: list[Item], k: int, entry: Entry, weight: float, index: int) -> _Vote:
         """A robot vote, flipped only by a negation right before it ("no wheels")."""
         j = k - 1
         while j >= 0 and items[j].norm in g.DETERMINERS:
@@ -437,7 +309,7 @@ class _ClauseReader:
         span = self.join(items[j], items[k]) if direct else self.span(items[k])
         return _Vote("robot", value, weight, span, index)
 
-    def _place_kind(self, items: list[_Item], k: int, post: list[int]) -> str | None:
+    def _place_kind(self, items: list[Item], k: int, post: list[int]) -> str | None:
         """"avoid", "via" or None for a known place at item ``k``: the latest place cue before
         it, or a post-posed avoid cue after it."""
         if any(p > k for p in post):
@@ -445,7 +317,7 @@ class _ClauseReader:
         before = [kind for j, kind in place_cue_list(items) if j < k]
         return before[-1] if before else None
 
-    def _place_spans(self, items: list[_Item], cues: list[tuple[int, str]], post: list[int]
+    def _place_spans(self, items: list[Item], cues: list[tuple[int, str]], post: list[int]
                      ) -> list[_PlaceHit]:
         """Unmatched place-like spans governed by a place cue (or before a post-posed one)."""
         out: list[_PlaceHit] = []
@@ -461,13 +333,13 @@ class _ClauseReader:
             out += self._names(items, start, len(items), kind)
         return out
 
-    def _names(self, items: list[_Item], start: int, stop: int, kind: str) -> list[_PlaceHit]:
+    def _names(self, items: list[Item], start: int, stop: int, kind: str) -> list[_PlaceHit]:
         out: list[_PlaceHit] = []
         k = start
         while k < stop:
             while k < stop and (items[k].norm in g.DETERMINERS or items[k].norm in g.LIST_WORDS or items[k].norm == "or"):
                 k += 1
-            run: list[_Item] = []
+            run: list[Item] = []
             while k < stop and items[k].kind == "word" and items[k].norm not in g.NAME_STOP \
                     and items[k].norm not in g.DETERMINERS and len(run) < MAX_NAME_WORDS:
                 run.append(items[k])
@@ -496,29 +368,12 @@ class _ClauseReader:
         return out
 
 
-def _has_cue(items: list[_Item]) -> bool:
-    return any(it.kind == "cue" and it.cue is not None and it.cue.kind != "skip" for it in items)
-
-
-def _imperative(items: list[_Item]) -> bool:
-    """Whether a clause is an instruction: its first word (after "please", "just", ...) is
-    a verb of :data:`~igprm.reading.grammar.IMPERATIVES`."""
-    for item in items:
-        first = item.norm.split()[0]
-        if first in g.LEAD_WORDS:
-            continue
-        if first in g.NOT_IMPERATIVE:
-            return False
-        return first in g.IMPERATIVES or (item.kind in ("word", "field") and is_verb(first))
-    return False
-
-
 def _is_value(word: str, field: str, value: str) -> bool:
     found = lookup(word)
     return found is not None and (found[1].field, found[1].value) == (field, value)
 
 
-def place_cue_list(items: list[_Item]) -> list[tuple[int, str]]:
+def place_cue_list(items: list[Item]) -> list[tuple[int, str]]:
     """(item index, "avoid" | "via") of each place cue of a clause, negation applied
     ("near" is a place cue only when negated)."""
     out = []
@@ -598,7 +453,7 @@ def read_many(texts: Iterable[str], places: Any = None) -> list[Reading]:
 
 def _read(text: str, table: PlaceTable | None) -> Reading:
     tokens = tokenize(text)
-    items = _items(tokens, table)
+    items = items_of(tokens, table)
     has_steps = any(t.norm in g.STEP_WORDS for t in tokens)
     reader = _ClauseReader(text, tokens, has_steps)
     votes: list[_Vote] = []
@@ -606,7 +461,7 @@ def _read(text: str, table: PlaceTable | None) -> Reading:
     spans: list[str] = []
     last_passage: str | None = None
     last_place: str | None = None
-    for index, (clause, negated) in enumerate(_clauses(items)):
+    for index, (clause, negated) in enumerate(clauses_of(items)):
         v, h, s, mentioned = reader.read(clause, negated, index, last_passage)
         if not h and not v and last_place is not None:
             h = reader.listed_places(clause, last_place)
@@ -615,7 +470,7 @@ def _read(text: str, table: PlaceTable | None) -> Reading:
         hits += h
         spans += s
         last_passage = mentioned or last_passage
-        last_place = h[-1].kind if h else (None if v or _has_cue(clause) else last_place)
+        last_place = h[-1].kind if h else (None if v or has_cue(clause) else last_place)
     values, confidence, evidence, ambiguous = _decide(votes)
     avoid: list[str] = []
     via: list[str] = []
