@@ -206,3 +206,7 @@ def test_held_out_building_never_in_training(tmp_path):
     assert all(t["building"] != "cic" for t in test.tags if not t["unseen_building"])
     assert all(i in KEYS for i in test.intent)
     assert manifest["params"]["pixel_scale_m"] == building.SCALE_M
+    # deterministic by seed: a parallel rebuild gives byte-identical split files
+    again = build_dataset("building", tmp_path / "again", seed=3, counts={"train": 24, "val": 6, "test": 12},
+                          progress=False, jobs=2)
+    assert {k: v["sha256"] for k, v in again["files"].items()} == {k: v["sha256"] for k, v in manifest["files"].items()}
