@@ -74,6 +74,8 @@ def test_negation_flips_what_it_governs(text: str, want: tuple) -> None:
     ("avoid the narrow gaps but go fast", ("wide", "rapid", None)),
     ("no hurry; use the tight openings", ("narrow", "careful", None)),
     ("take the narrow gaps, not the wide ones", ("narrow", None, None)),
+    ("please don't go too fast through the narrow corridors", ("narrow", "careful", None)),
+    ("try not to brush the walls", ("wide", None, None)),
     ("never mind the width, just get there", (None, None, None)),
     # composites: several clauses each fill their field
     ("wheeled robot, carefully, and keep to the wide corridors", ("wide", "careful", "wheeled")),

@@ -146,6 +146,7 @@ class _ClauseReader:
         dismissed = ignored = traverse = close = False
         scale = 0                         # +1 after "maximise", -1 after "minimise"
         object_scope: tuple[int, int] | None = None  # parities before an avoid cue
+        neg_field: str | None = None      # the field the latest negation governs
         ok = any(it.kind == "cue" and it.cue is not None and it.cue.kind == "ok" for it in items)
         post = [k for k, it in enumerate(items) if it.kind == "cue" and it.cue is not None
                 and it.cue.kind == "postneg"]
@@ -174,6 +175,7 @@ class _ClauseReader:
                 if cue.place == "avoid":  # "avoid the lobby quickly": the scope ends with the object
                     object_scope = (parity, objparity)
                 if cue.kind in ("neg", "ignore"):
+                    neg_field = None
                     parity += 1
                     negators.append(item)
                     last_kind = "avoid" if cue.place else cue.kind
@@ -244,12 +246,21 @@ class _ClauseReader:
                 if dismissed or k < dismiss_before or (ignored and entry.field == "pace"):
                     local = 0
                     continue
-                flip = flipped(k) != (local == 1)
+                flip = flipped(k)
+                if flip and parity % 2 == 1 and k >= flip_before:
+                    # a negation governs the field of its first target only: "don't go too fast
+                    # through the narrow corridors" is careful and narrow
+                    if neg_field is None:
+                        neg_field = entry.field
+                    elif neg_field != entry.field:
+                        flip = False
+                flip = flip != (local == 1)
                 local = 0
                 if entry.field == "passage":
                     mentioned = entry.value
                 value = _OPPOSITE[entry.value] if flip else entry.value
-                votes.append(_Vote(entry.field, value, weight, neg_span(k), index))
+                span = neg_span(k) if flip or local else self.span(item)
+                votes.append(_Vote(entry.field, value, weight, span, index))
                 continue
             if self.is_step(item):
                 prev = [items[j].norm for j in range(max(0, k - 2), k)]
@@ -265,8 +276,9 @@ class _ClauseReader:
             if item.norm in g.WALL_WORDS:
                 if flipped(k, objects=True) and last_kind == "avoid" and not dismissed:
                     votes.append(_Vote("passage", "wide", RULE_WEIGHT * boost, neg_span(k), index))
-                elif close:
-                    votes.append(_Vote("passage", "narrow", RULE_WEIGHT * boost, self.span(item), index))
+                elif close:  # "hug the walls" narrow, "try not to brush the walls" wide
+                    value = "wide" if flipped(k) else "narrow"
+                    votes.append(_Vote("passage", value, RULE_WEIGHT * boost, neg_span(k), index))
                 continue
             if item.norm in g.WIDTH_NOUNS and scale and not dismissed:
                 votes.append(_Vote("passage", "wide" if scale > 0 else "narrow", RULE_WEIGHT * boost,
