@@ -93,6 +93,7 @@ def test_scope_and_composites(text: str, want: tuple) -> None:
     ("wiiide gaps please", ("wide", None, None)),
     ("Whelchair, go slowly", (None, "careful", "wheeled")),
     ("dont squeeze through tight gaps", ("wide", None, None)),
+    ("nevr take the wide gaps", ("narrow", None, None)),
 ])
 def test_typos_are_forgiven(text: str, want: tuple) -> None:
     r = read(text)
@@ -155,6 +156,7 @@ PLACES = {"kitchen": ["kitchenette"], "server room": ["data room"], "lobby": ["f
 @pytest.mark.parametrize("text, avoid, via", [
     ("Stay out of the KITCHENS", ("kitchen",), ()),
     ("avoid the kitchn", ("kitchen",), ()),
+    ("go thorugh the foyer", (), ("lobby",)),
     ("go through the foyer", (), ("lobby",)),
     ("never enter the data room", ("server room",), ()),
     ("don't go through the lobby", ("lobby",), ()),

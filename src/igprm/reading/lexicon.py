@@ -10,6 +10,7 @@ from __future__ import annotations
 import gzip
 import json
 import logging
+from collections import Counter
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
@@ -127,7 +128,8 @@ class Corrector:
     A token is corrected only when it is not an English word itself (so "arrow" never
     becomes "narrow", nor "cart" "care"), has at least 4 letters (3 for a handful of
     function words: "teh" -> "the"), and lies within distance 1 of exactly one vocabulary
-    word (2 for tokens of 8 letters or more)."""
+    word (2 for tokens of 8 letters or more); between several, the ones that hold every
+    typed letter win ("nevr" -> "never", not "near"), and several left must mean the same."""
 
     SHORT = ("the", "and", "not", "but", "via", "fast", "slow")
 
@@ -163,6 +165,9 @@ class Corrector:
             return None
         best = min(score for _, score, _ in found)
         winners = sorted({w for w, score, _ in found if score == best})
+        if len(winners) > 1:  # keep those holding every typed letter: "nevr" -> never, not near
+            holding = [w for w in winners if not Counter(token) - Counter(w)]
+            winners = holding or winners
         if len(winners) > 1:  # "widr": wide or wider, one meaning, so either will do
             meanings = {(e[1].field, e[1].value) if (e := lookup(w)) else w for w in winners}
             if len(meanings) != 1:
