@@ -61,14 +61,16 @@ def sweep_keys(method: str, nodes: Sequence[int]) -> list[int | str]:
 
 def planner_settings() -> dict[str, Any]:
     """The planners' default settings and the scoring constants (part of every row's fingerprint)."""
-    from igprm.planning import edgecost, roadmap, sampling
+    from igprm.planning import edgecost, repair, roadmap, sampling
 
     return {"k": roadmap.DEFAULT_K, "radius": roadmap.DEFAULT_RADIUS,
             "uniform_fraction": roadmap.DEFAULT_UNIFORM_FRACTION, "floor": edgecost.DEFAULT_FLOOR,
             "step": edgecost.DEFAULT_STEP, "eps": sampling.DEFAULT_EPS, "dtw_spacing": DTW_SPACING,
             "ndtw_threshold": NDTW_THRESHOLD, "success_threshold": SUCCESS_THRESHOLD,
             "scoring_version": SCORING_VERSION, "edge_rule": edgecost.EDGE_RULE,
-            "sampling_rule": sampling.SAMPLING_RULE}
+            "sampling_rule": sampling.SAMPLING_RULE, "repair": roadmap.DEFAULT_REPAIR,
+            "repair_rule": repair.REPAIR_RULE if roadmap.DEFAULT_REPAIR else None,
+            "repair_share": roadmap.REPAIR_SHARE, "repair_levels": list(roadmap.REPAIR_LEVELS)}
 
 
 @dataclass(frozen=True)

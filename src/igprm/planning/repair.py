@@ -44,6 +44,8 @@ from scipy.sparse.csgraph import connected_components, dijkstra
 
 log = logging.getLogger(__name__)
 
+#: Name of the repair scheme, for fingerprints of cached results that depend on it.
+REPAIR_RULE = "cheap-region-bridges-safe-drops-grid-join"
 #: Cost level of the first repair pass (the evaluation's success threshold).
 REPAIR_LEVEL = 0.5
 #: The most chain points one waypoint looks ahead when shortening a bridge.

@@ -34,7 +34,8 @@ from igprm.planning.edgecost import DEFAULT_FLOOR, DEFAULT_STEP, EdgeCost, check
 from igprm.planning.result import PlanResult
 from igprm.planning.repair import REPAIR_LEVEL, Join, find_bridges, join_by_grid, safe_drops
 
-#: The repair passes of an IG-PRM roadmap: the cheap region, then the free space.
+#: The repair passes of an IG-PRM roadmap (cost levels; None would add a free-space pass):
+#: the cheap region only, measured as good as cheap + free space (docs/planning.md).
 REPAIR_LEVELS: tuple[float | None, ...] = (REPAIR_LEVEL,)
 from igprm.planning.sampling import DEFAULT_EPS, bridge_nodes, sample_nodes
 
