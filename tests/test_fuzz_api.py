@@ -31,6 +31,8 @@ from igprm.mapio import save_map
 from igprm.serve import Settings, create_app
 from igprm.serve.engine import PlanEngine, Prepared, roadmap_json
 
+pytestmark = pytest.mark.filterwarnings("ignore:Corrupt EXIF data:UserWarning")
+
 SHORT_REQUESTS = 300
 LONG_REQUESTS = 1500
 #: Longest a single request may take (s), under the app's own request timeout.
@@ -367,7 +369,8 @@ class ModelFreeEngine(PlanEngine):
         return None
 
     def prepare(self, entry: Any, text: str, model_name: str, nodes: int | None, seed: int,
-                force: bool) -> tuple[Prepared, bool, float]:
+                force: bool, *args: Any, **kwargs: Any) -> tuple[Prepared, bool, float]:
+        # the real engine's further arguments (regions, ...) do not change a plain PRM
         from igprm.dropin import build_map_roadmap
 
         def build() -> Prepared:
