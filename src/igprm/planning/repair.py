@@ -3,18 +3,20 @@
 A sampled roadmap can leave two parts of one free region unconnected, most often across a
 one- or two-pixel door or corridor that holds no chain of mutually visible nodes. The
 repair finds such parts and joins them along the shortest grid path between them, inside
-the node budget: every node it adds replaces the highest-degree node of the roadmap (a node
-in open, well-covered space).
+the node budget: the roadmap (:func:`igprm.planning.roadmap.build_roadmap`) drops as many
+nodes as the bridges add, nodes deep in open space whose removal splits no component
+(:func:`safe_drops`).
 
-It runs on two *levels*, in this order:
+A *level* says what counts as connected:
 
-1. ``level = REPAIR_LEVEL`` (0.5): the region is the free cells of cost ``< 0.5`` (4-connected,
-   which is 8-connected without corner cutting) and the roadmap is restricted to its nodes
-   in those cells and the edges whose costliest cell is below 0.5 (the edge's *peak*). A
-   query whose start and goal lie in one such region then has a roadmap path that avoids
-   every cell of cost >= 0.5, the evaluation's success test.
-2. ``level = None``: the region is the free space and the roadmap is all of it (plain
-   connectivity, for queries the cheap region cannot serve).
+* ``level = REPAIR_LEVEL`` (0.5): the region is the free cells of cost ``< 0.5`` (4-connected,
+  which is 8-connected without corner cutting) and the roadmap is restricted to its nodes
+  in those cells and the edges whose costliest cell is below 0.5 (the edge's *peak*). A
+  query whose start and goal lie in one such region then has a roadmap path that avoids
+  every cell of cost >= 0.5, the evaluation's success test. IG-PRM roadmaps repair at
+  this level.
+* ``level = None``: the region is the free space and the roadmap is all of it (plain
+  connectivity; PRM roadmaps built with ``repair=True``).
 
 Per level: label the regions; find the regions holding nodes of two or more roadmap
 components; run one multi-source Dijkstra on the 8-connected grid of those regions (no

@@ -5,8 +5,11 @@ nearest neighbours (optionally only those within ``radius`` px; with ``k=None`` 
 within ``radius``) by cKDTree, keep the undirected edges whose straight segment is
 collision-free (:mod:`igprm.planning.collision`) and weigh them
 (:mod:`igprm.planning.edgecost`); for IG-PRM both come out of one cell traversal
-(:func:`free_and_weights`). Query: start and goal join like other nodes (same neighbour
-rule, plus the direct start-goal segment), then Dijkstra (scipy.sparse.csgraph).
+(:func:`free_and_weights`). IG-PRM roadmaps are then repaired (:mod:`igprm.planning.repair`:
+components that share a cheap region are bridged, within the node budget). Query: start
+and goal join like other nodes (same neighbour rule, plus the direct start-goal segment;
+on a repaired roadmap a point that sees none of its neighbours joins along the grid), then
+Dijkstra (scipy.sparse.csgraph).
 
 Defaults (``k = 20``, ``uniform_fraction = 0.3``) were chosen by measurement; see
 docs/planning.md and benchmarks/planner_defaults.py.
@@ -335,8 +338,9 @@ def neighbour_pairs(points: np.ndarray, k: int | None, radius: float | None,
 def _repair(occ: np.ndarray, cost: np.ndarray | None, maps: CollisionMaps, coster: EdgeCost, points: np.ndarray,
             edges: np.ndarray, weights: np.ndarray, peaks: np.ndarray, k: int | None, radius: float | None,
             nodes: int, tree: cKDTree) -> tuple[np.ndarray, np.ndarray, np.ndarray, cKDTree]:
-    """The roadmap after :mod:`igprm.planning.repair` (cheap level, then free level), with as
-    many of the highest-degree original nodes dropped as nodes were added (same node count).
+    """The roadmap after :mod:`igprm.planning.repair` (the levels of :data:`REPAIR_LEVELS`;
+    PRM: free space), with as many original nodes dropped as bridge nodes were added
+    (:func:`~igprm.planning.repair.safe_drops`; same node count).
     ``cost`` None: a PRM roadmap (``coster`` prepared on a zero cost, weights are lengths).
     Returns (points, edges, weights, k-d tree)."""
     n = len(points)
@@ -407,7 +411,7 @@ def _repair(occ: np.ndarray, cost: np.ndarray | None, maps: CollisionMaps, coste
         points = points[keep]
         edges = np.sort(edges, axis=1)
         tree = _tree(points)
-    log.info("repair: %d bridge node(s) added in place of the busiest nodes", added)
+    log.info("repair: %d bridge node(s) added in place of as many open-space nodes", added)
     return points, edges, weights, tree
 
 

@@ -248,6 +248,7 @@ class PathRefiner:
                 pts = self._push(pts, float(clearance))
             for _ in range(ROUNDS):
                 pts = self._round(pts)
+        log.debug("refined a %d-point path to %d points (smooth=%s)", len(path), len(pts), smooth)
         return pts
 
 
