@@ -337,9 +337,10 @@ def test_plan_on_map_refuses_an_unrelated_instruction_unless_forced(model):
                          nodes=40, force=True)
     assert forced.success
     assert forced.interpretation["relevance"]["verdict"] == "unrelated"
+    # A sentence the structured reader reads needs no relevance verdict: it plans by its reading.
     ok = plan_on_map(occ, (5.5, 5.5), (30.5, 30.5), "keep to the broad corridors", model=model, nodes=40)
-    assert set(ok.interpretation["relevance"]) == {"verdict", "score", "threshold", "message"}
-    assert ok.interpretation["relevance"]["verdict"] == "relevant"
+    assert "relevance" not in ok.interpretation
+    assert ok.interpretation["reading"]["passage"] == "wide" and ok.interpretation["intent"] == "wide"
     assert ok.timings["relevance_ms"] >= 0
     # A cost map instead of an instruction is not judged.
     plain = plan_on_map(occ, (5.5, 5.5), (30.5, 30.5), cost=np.zeros(occ.shape), nodes=40)

@@ -26,6 +26,7 @@ from igprm.dropin.prepared import MapRoadmap
 from igprm.dropin.result import MapPlanResult
 from igprm.errors import MapError, ParameterError
 from igprm.grid import Grid
+from igprm.model.anchored import condition
 from igprm.model.resolve import model_identity, resolve_model
 from igprm.planning.roadmap import build_roadmap, check_policy
 from igprm.reading.fields import INTENT_READINGS
@@ -150,6 +151,7 @@ def prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, model
         t = time.perf_counter()
         cost_model, model_name = resolve_model(model)
         model_hash = model_identity(cost_model)
+        cost_model = condition(cost_model, opts.conditioning)
         timings["model_ms"] = (time.perf_counter() - t) * 1e3
         if scale is None:
             scale = model_scale(cost_model)
@@ -223,8 +225,9 @@ def _check_sentence(text: str, reading: Any, model: Any, request: PlaceRequest, 
 
     Every model: a field said both ways ("take the narrow gaps, stay in wide corridors") is
     ambiguous. The paper's embedding-conditioned models also run their calibrated relevance
-    check (:func:`igprm.understanding.relevance.check_relevance`) on sentences that name no
-    place. Returns the relevance verdict (None where none was run).
+    check (:func:`igprm.understanding.relevance.check_relevance`) on sentences the structured
+    reader finds nothing in (no field, no place): those are refused as unrelated unless the
+    embedding space knows them. Returns the relevance verdict (None where none was run).
     """
     if reading is not None and reading.ambiguous and not force:  # noqa: SIM102
         from igprm.errors import AmbiguousInstructionError
@@ -232,7 +235,8 @@ def _check_sentence(text: str, reading: Any, model: Any, request: PlaceRequest, 
         fields = ", ".join(reading.ambiguous)
         raise AmbiguousInstructionError(f"instruction {text!r} asks for opposite things in {fields}; "
                                         "say one (or plan anyway with --force / force=True)")
-    if reads_fields(model) or not hasattr(model, "interpret") or not request.empty:
+    said = reading is not None and any(v is not None for v in reading.fields().values())
+    if reads_fields(model) or not hasattr(model, "interpret") or not request.empty or said:
         return None
     from igprm.understanding.relevance import check_relevance
 
@@ -241,8 +245,10 @@ def _check_sentence(text: str, reading: Any, model: Any, request: PlaceRequest, 
 
 def _interpretation(model: Any, text: str, reading: Any, relevance: Any) -> dict[str, Any]:
     """What the model understood: the structured reading for every model; for the paper's
-    models also the intent derived from it (:func:`igprm.reading.intents.intent_of`) and the
-    embedding readout's own guess (``embedding_intent``)."""
+    models also the intent derived from it (:func:`igprm.reading.ensemble.paper_intent`:
+    the reading, the embedding readout deciding only unsaid fields; ``intent_source``
+    says which), the embedding readout's own guess (``embedding_intent``) and what the
+    network was conditioned on (``conditioning``)."""
     out: dict[str, Any]
     if hasattr(model, "interpret"):
         out = dict(model.interpret(text).to_dict())
@@ -251,12 +257,13 @@ def _interpretation(model: Any, text: str, reading: Any, relevance: Any) -> dict
     out["reading"] = reading.to_dict()
     env = getattr(model, "env", None)
     if not reads_fields(model) and env in INTENT_READINGS:
-        from igprm.reading.intents import intent_of
+        from igprm.reading.ensemble import paper_intent
 
-        intent, probabilities = intent_of(reading, env)
+        intent, probabilities, source = paper_intent(reading, env)
         if "intent" in out:
             out["embedding_intent"] = out["intent"]
-        out["intent"], out["probabilities"] = intent, probabilities
+        out["intent"], out["probabilities"], out["intent_source"] = intent, probabilities, source
+        out["conditioning"] = getattr(model, "conditioning", "sentence")
     if relevance is not None:
         out["relevance"] = relevance.summary()
     return out

@@ -39,6 +39,10 @@ class PlanOptions:
             exact rule for the reading, :mod:`igprm.envs.building`).
         refine: shortcut (and smooth) the path on the original map after the roadmap query
             (:func:`igprm.planning.smoothing.refine_path`).
+        conditioning: what the paper's sentence-embedding models are conditioned on:
+            "reading" (default: the prototype of the intent the structured reading gives,
+            :mod:`igprm.model.anchored`) or "sentence" (the sentence's own embedding, as in
+            the paper). The building model always reads the structured fields.
         strict_map: read map YAMLs as Nav2's map_server does, refusing a missing required
             key (False: fill map_server's defaults with a warning, docs/maps.md).
     """
@@ -56,10 +60,13 @@ class PlanOptions:
     cost_source: str = "model"
     refine: bool = True
     strict_map: bool = True
+    conditioning: str = "reading"
 
     def __post_init__(self) -> None:
         if self.planner not in PLANNERS:
             raise ParameterError(f"unknown planner {self.planner!r}; expected one of {', '.join(PLANNERS)}")
+        if self.conditioning not in ("reading", "sentence"):
+            raise ParameterError(f"unknown conditioning {self.conditioning!r}; expected reading or sentence")
         if self.cost_source not in COST_SOURCES:
             raise ParameterError(f"unknown cost source {self.cost_source!r}; expected one of "
                                  f"{', '.join(COST_SOURCES)}")

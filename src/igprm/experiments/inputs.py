@@ -3,7 +3,6 @@ identity (hashes), the cost model from a name or path, and ``--instructions`` se
 
 from __future__ import annotations
 
-import hashlib
 import logging
 import os
 import shutil
@@ -17,6 +16,7 @@ from igprm.envs import check_env
 from igprm.errors import DatasetError, ModelError
 from igprm.grid import Grid
 from igprm.hashing import file_sha256
+from igprm.model.resolve import model_identity
 from igprm.support import cache_root
 
 logger = logging.getLogger(__name__)
@@ -48,16 +48,6 @@ def default_dataset(env: str, *, corpus: str = "extended", seed: int = 0, jobs: 
     return folder
 
 
-def model_fingerprint(model: Any) -> str:
-    """SHA-256 of a cost model's weights, projection matrix and embedder name."""
-    h = hashlib.sha256(str(model.embedder_name).encode())
-    for name, tensor in sorted(model.net.state_dict().items()):
-        h.update(name.encode())
-        h.update(tensor.detach().cpu().contiguous().numpy().tobytes())
-    h.update(np.ascontiguousarray(model.projection.matrix).tobytes())
-    return h.hexdigest()
-
-
 def load_model(model: Any, env: str) -> tuple[Any, dict[str, Any]]:
     """Resolve ``model`` (a CostModel, a checkpoint path, a bundled name, or None = the
     bundled model named like ``env``) into ``(CostModel, info)``.
@@ -65,10 +55,11 @@ def load_model(model: Any, env: str) -> tuple[Any, dict[str, Any]]:
     Raises :class:`ModelError` when no such model exists or it was trained on another
     environment."""
     from igprm.model.costmodel import CostModel
+    from igprm.model.resolve import is_model_object, resolve_model
 
     path: Path | None = None
     name: str | None = None
-    if isinstance(model, CostModel):
+    if is_model_object(model):
         obj = model
     else:
         ref = env if model is None else model
@@ -77,21 +68,21 @@ def load_model(model: Any, env: str) -> tuple[Any, dict[str, Any]]:
         candidate = Path(ref).expanduser()
         if candidate.is_file():
             path = candidate
-            obj = CostModel.load(candidate)
         elif str(ref) in CostModel.available_pretrained():
             name = str(ref)
-            obj = CostModel.pretrained(name)
         else:
             have = ", ".join(CostModel.available_pretrained()) or "none are bundled in this installation"
             raise ModelError(f"no model {str(ref)!r}: not a checkpoint file and not a bundled name "
                              f"(bundled: {have})")
+        obj, _ = resolve_model(str(candidate) if path is not None else name)
     if obj.env is not None and obj.env != env:
         raise ModelError(f"the model was trained on {obj.env!r} data; this evaluation is on {env!r}")
     info: dict[str, Any] = {
         "name": name, "path": None if path is None else str(path.resolve()),
-        "sha256": None if path is None else file_sha256(path), "fingerprint": model_fingerprint(obj),
+        "sha256": None if path is None else file_sha256(path), "fingerprint": model_identity(obj),
         "backbone": obj.config.get("backbone"), "backbone_kwargs": obj.config.get("backbone_kwargs"),
         "embed_dim": obj.embed_dim, "embedder": obj.embedder_name, "env": obj.env,
+        "conditioning": getattr(obj, "conditioning", "sentence"),
         "train_data_hash": obj.data.get("data_hash"), "corpus": obj.data.get("corpus"),
         "training": {k: obj.training.get(k) for k in ("epochs", "epochs_done", "best_epoch", "val_loss", "seed")},
     }
