@@ -255,7 +255,8 @@ def _png_chunks(data: bytes) -> list[tuple[bytes, bytes]] | None:
 def _png_build(chunks: Sequence[tuple[bytes, bytes]]) -> bytes:
     parts = [b"\x89PNG\r\n\x1a\n"]
     for kind, body in chunks:
-        parts.append(struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF))
+        crc = zlib.crc32(kind + body) & 0xFFFFFFFF
+        parts.append(struct.pack(">I", len(body)) + kind + body + struct.pack(">I", crc))
     return b"".join(parts)
 
 

@@ -15,11 +15,10 @@ import urllib.parse
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterator
+from typing import Any, Iterator
 
 import numpy as np
 import pytest
-import yaml
 from fastapi.routing import APIRoute
 from fastapi.testclient import TestClient
 from PIL import Image
@@ -282,7 +281,8 @@ def random_request(rng: random.Random, app: Any, state: State, seeds: Seeds) -> 
     if method == "POST" and template == "/api/plan":
         op = rng.random()
         if op < 0.6:
-            kwargs = {"content": json_bytes(plan_body(rng, state), rng), "headers": {"content-type": "application/json"}}
+            kwargs = {"content": json_bytes(plan_body(rng, state), rng),
+                      "headers": {"content-type": "application/json"}}
         elif op < 0.85:
             kwargs = {"content": broken_json(rng), "headers": {"content-type": rng.choice(
                 ["application/json", "application/json", "text/plain", "multipart/form-data; boundary=x", ""])}}

@@ -164,7 +164,8 @@ def test_the_limit_follows_the_environment_variable(tmp_path: Path, monkeypatch:
     assert mapio.load_map(tmp_path / "m.npy").shape == (40, 50)
 
 
-def test_pillows_decompression_bomb_guard_surfaces_as_map_error(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_pillows_decompression_bomb_guard_surfaces_as_map_error(tmp_path: Path,
+                                                                monkeypatch: pytest.MonkeyPatch) -> None:
     Image.fromarray(np.full((40, 50), 254, np.uint8)).save(tmp_path / "m.png")
     monkeypatch.setattr(Image, "MAX_IMAGE_PIXELS", 500)  # Pillow errors above twice this
     with pytest.raises(MapError, match="Pillow's safety limit"):

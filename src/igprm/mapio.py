@@ -91,6 +91,11 @@ _DECIMAL = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")
 _YAML_TRUE = frozenset(v for w in ("y", "yes", "true", "on") for v in (w, w.capitalize(), w.upper()))
 _YAML_FALSE = frozenset(v for w in ("n", "no", "false", "off") for v in (w, w.capitalize(), w.upper()))
 _MAPS_DIR = Path(__file__).resolve().parent / "data" / "maps"
+#: libyaml's parser when PyYAML was built with it (fast, refuses nesting past 1,000 levels).
+_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+#: Bounded reprs of YAML values for messages.
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxdict, _REPR.maxstring, _REPR.maxother = 2, 4, 4, 40, 40
 
 
 @functools.cache
@@ -137,10 +142,6 @@ def _number(value: Any, key: str, where: Path) -> float:
     if not math.isfinite(out):
         raise MapError(f"{where}: '{key}' must be finite, got {_short(value)}")
     return out
-
-
-_REPR = reprlib.Repr()
-_REPR.maxlevel, _REPR.maxlist, _REPR.maxdict, _REPR.maxstring, _REPR.maxother = 2, 4, 4, 40, 40
 
 
 def _short(value: Any) -> str:
@@ -194,9 +195,6 @@ def safe_load_yaml(text: str) -> Any:
         return yaml.load(text, Loader=_YAML_LOADER)  # noqa: S506 (a safe loader)
     except RecursionError:
         raise yaml.YAMLError("nested too deeply") from None
-
-
-_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
 def read_map_yaml(path: PathLike, *, strict: bool = True) -> MapMetadata:
