@@ -15,36 +15,8 @@ import numpy as np
 
 from igprm.errors import MapError, ParameterError, PointError
 from igprm.grid import Grid
+from igprm.maplimits import MAX_MAP_PIXELS_ENV, check_map_size, max_map_pixels  # noqa: F401 (re-exported)
 from igprm.planning.collision import check_point, nearest_free_point
-
-#: Environment variable holding the largest map (pixels, H * W) accepted.
-MAX_MAP_PIXELS_ENV = "IGPRM_MAX_MAP_PIXELS"
-DEFAULT_MAX_MAP_PIXELS = 25_000_000
-
-
-def max_map_pixels() -> int:
-    """The map size limit in pixels: ``$IGPRM_MAX_MAP_PIXELS`` or 25,000,000."""
-    text = os.environ.get(MAX_MAP_PIXELS_ENV)
-    if text is None or not text.strip():
-        return DEFAULT_MAX_MAP_PIXELS
-    try:
-        value = int(text.strip().replace("_", ""))
-    except ValueError:
-        raise ParameterError(f"{MAX_MAP_PIXELS_ENV} must be a positive integer number of pixels, "
-                             f"got {text!r}") from None
-    if value < 1:
-        raise ParameterError(f"{MAX_MAP_PIXELS_ENV} must be a positive integer number of pixels, got {text!r}")
-    return value
-
-
-def check_map_size(shape: tuple[int, int], where: str = "map") -> None:
-    """Raise :class:`MapError` when ``shape`` (H, W) exceeds :func:`max_map_pixels`."""
-    limit = max_map_pixels()
-    h, w = int(shape[0]), int(shape[1])
-    if h * w > limit:
-        raise MapError(f"{where} is {w}x{h} = {h * w:,} px, above the limit of {limit:,} px; "
-                       f"crop or downsample it, or raise {MAX_MAP_PIXELS_ENV}")
-
 
 def _header_shape(path: Path, strict: bool = True) -> tuple[int, int] | None:
     """(H, W) of a map file read from its header only (None when it cannot be told)."""
