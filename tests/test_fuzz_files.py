@@ -27,10 +27,7 @@ LONG_CASES = 1000
 #: Address-space cap of a slow-run fuzz process (MiB): the documented memory bound.
 LONG_MEMORY_CAP_MIB = 3072
 #: Kinds with a finding still open in a module this suite does not own (reason shown).
-OPEN_FINDINGS: dict[str, str] = {
-    "regions": "igprm.regions.raster.read_yaml puts PyYAML's multi-line message in RegionError and lets "
-               "RecursionError through on deeply nested YAML (docs/fuzzing.md, open findings)",
-}
+OPEN_FINDINGS: dict[str, str] = {}
 
 
 def kinds() -> list:

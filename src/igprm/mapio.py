@@ -220,14 +220,7 @@ def read_map_yaml(path: PathLike, *, strict: bool = True) -> MapMetadata:
     """
     where = Path(path)
     _check_file(where, "map YAML")
-    try:
-        doc = safe_load_yaml(where.read_text(encoding="utf-8"))
-    except UnicodeDecodeError as exc:
-        raise MapError(f"{where}: not a text YAML file ({exc.reason})") from exc
-    except yaml.YAMLError as exc:
-        raise MapError(f"{where}: malformed YAML: {_first_line(exc)}") from exc
-    except OSError as exc:
-        raise MapError(f"{where}: cannot read map YAML: {exc.strerror or exc}") from exc
+    doc = read_document(where, "yaml", MapError, "map YAML")
     if not isinstance(doc, dict):
         raise MapError(f"{where}: a map YAML must be a mapping of keys "
                        f"({', '.join(REQUIRED_KEYS)}), got {type(doc).__name__}")
@@ -288,6 +281,33 @@ def _required_keys(doc: dict[Any, Any], extra: list[str], where: Path, strict: b
                else "; a lenient reading (strict=False, --lenient-map) fills in map_server's defaults")
     raise MapError(f"{where}: map YAML lacks required key(s) {', '.join(missing)}{hint}: "
                    f"map_server (Nav2 loadMapYaml) refuses a map without them{lenient}")
+
+
+def read_document(path: Path, kind: str, error: type[Exception] = MapError, what: str = "file",
+                  label: str | None = None) -> Any:
+    """The parsed YAML (``kind`` "yaml", :func:`safe_load_yaml`) or JSON (``kind`` "json")
+    document at ``path``; ``error`` with a one-line message naming the file when it cannot be
+    read, is not UTF-8 text, does not parse or nests too deeply (``label`` names the format
+    in messages: "YAML", "JSON", "GeoJSON")."""
+    label = label or ("JSON" if kind == "json" else "YAML")
+    try:
+        text = path.read_text(encoding="utf-8")
+        if kind == "json":
+            import json
+
+            try:
+                return json.loads(text)
+            except RecursionError:
+                raise error(f"{path}: malformed {label}: nested too deeply") from None
+            except json.JSONDecodeError as exc:
+                raise error(f"{path}: malformed {label}: {_first_line(exc)}") from None
+        return safe_load_yaml(text)
+    except UnicodeDecodeError as exc:
+        raise error(f"{path}: not a text {label} file ({exc.reason})") from None
+    except yaml.YAMLError as exc:
+        raise error(f"{path}: malformed {label}: {_first_line(exc)}") from None
+    except OSError as exc:
+        raise error(f"{path}: cannot read {what}: {exc.strerror or exc}") from None
 
 
 def _first_line(exc: Exception) -> str:

@@ -35,14 +35,9 @@ BUNDLED_REGIONS_DIR = Path(__file__).resolve().parents[1] / "data" / "maps" / "r
 
 
 def _read_json(path: Path) -> Any:
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except UnicodeDecodeError as exc:
-        raise RegionError(f"{path}: not a text GeoJSON file ({exc.reason})") from None
-    except json.JSONDecodeError as exc:
-        raise RegionError(f"{path}: malformed GeoJSON: {exc}") from None
-    except OSError as exc:
-        raise RegionError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    from igprm.mapio import read_document
+
+    return read_document(path, "json", RegionError, "the GeoJSON file", "GeoJSON")
 
 
 def load_regions(path: PathLike, grid: Grid | None = None) -> Regions:

@@ -30,7 +30,6 @@ from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
-import yaml
 
 from igprm.errors import MapError, RegionError
 from igprm.grid import Grid
@@ -47,14 +46,9 @@ LETHAL_VALUE = 100
 
 def read_yaml(path: Path) -> Any:
     """A parsed YAML file; RegionError naming the file when it cannot be read or parsed."""
-    try:
-        return yaml.safe_load(path.read_text(encoding="utf-8"))
-    except UnicodeDecodeError as exc:
-        raise RegionError(f"{path}: not a text YAML file ({exc.reason})") from None
-    except yaml.YAMLError as exc:
-        raise RegionError(f"{path}: malformed YAML: {exc}") from None
-    except OSError as exc:
-        raise RegionError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    from igprm.mapio import read_document
+
+    return read_document(path, "yaml", RegionError, "the regions file")
 
 
 def _names_table(table: Any, key: str, where: str) -> dict[int, tuple[str, tuple[str, ...]]]:
