@@ -23,3 +23,8 @@ def seeded_embedder(name: str, dim: int) -> type[Embedder]:
     SeededEmbedder.__qualname__ = SeededEmbedder.__name__ = f"SeededEmbedder[{name}]"
     register_embedder(name, SeededEmbedder, replace=True)
     return SeededEmbedder
+
+
+#: Server timeout for tests (seconds): plan requests may start cold models (a fresh cache
+#: exports the sentence encoder); the 60 s default is for operators, not a loaded 2-core CI machine.
+TEST_TIMEOUT_S = 600.0

@@ -14,6 +14,8 @@ from typing import Any, Iterator
 
 import pytest
 
+from fakes import TEST_TIMEOUT_S
+
 CHROMIUM = Path("/usr/bin/chromium")
 DOCS_SHOT = Path(__file__).resolve().parents[1] / "docs" / "figures" / "regions_web.png"
 MAP_ID = "willow-full"
@@ -30,7 +32,7 @@ def server_url() -> Iterator[str]:
     from igprm.serve import Settings, create_app
     from igprm.serve.background import serving
 
-    with serving(create_app(Settings())) as url:
+    with serving(create_app(Settings(timeout_s=TEST_TIMEOUT_S))) as url:
         yield url
 
 

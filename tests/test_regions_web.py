@@ -19,13 +19,15 @@ from igprm.regions import bundled_regions_path, load_regions
 from igprm.serve import Settings, create_app
 from igprm.serve.engine import PlanQuery
 
+from fakes import TEST_TIMEOUT_S
+
 MAP = "willow-full"
 ROOM = [[2.0, 3.0], [6.0, 3.0], [6.0, 7.0], [2.0, 7.0]]
 
 
 @pytest.fixture(scope="module")
 def client() -> TestClient:
-    with TestClient(create_app(Settings())) as c:
+    with TestClient(create_app(Settings(timeout_s=TEST_TIMEOUT_S))) as c:
         yield c
 
 

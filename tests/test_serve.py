@@ -28,6 +28,8 @@ from igprm.serve import Settings, create_app
 from igprm.serve.engine import PlanEngine
 from igprm.serve.lru import BuildCache, LRUStore
 
+from fakes import TEST_TIMEOUT_S
+
 SCENE = generate_scene(7)  # the map "synthetic-7"
 GOOD = {"map": "synthetic-7", "start": SCENE.start.tolist(), "goal": SCENE.goal.tolist(),
         "instruction": "aim for wider paths", "model": "synthetic", "nodes": 200, "seed": 0}
@@ -36,7 +38,7 @@ CORRIDOR = "avz5floor_closed_corridor_only"
 
 @pytest.fixture(scope="module")
 def client() -> TestClient:
-    with TestClient(create_app(Settings())) as c:
+    with TestClient(create_app(Settings(timeout_s=TEST_TIMEOUT_S))) as c:
         yield c
 
 
@@ -519,7 +521,7 @@ class FakeRelevance:
 
 
 def test_refused_instruction_is_422_with_closest_intents_and_force_plans_anyway(monkeypatch: Any) -> None:
-    app = create_app(Settings())
+    app = create_app(Settings(timeout_s=TEST_TIMEOUT_S))
     monkeypatch.setattr(app.state.engine, "relevance",
                         lambda text, model: FakeRelevance(text, "unrelated" if "weather" in text else "relevant"))
     with TestClient(app) as c:
