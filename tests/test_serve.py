@@ -3,6 +3,8 @@ the small bundled corridor map with the indoor model)."""
 
 from __future__ import annotations
 
+import json
+
 import io
 import threading
 import time
@@ -222,6 +224,16 @@ def test_plan_on_synthetic_map_returns_a_collision_free_path_and_interpretation(
     assert all(len(s) == 4 for s in drawing["segments"])
     assert_collision_free([s[:2] for s in drawing["segments"][:1]] + [drawing["segments"][0][2:]], SCENE.occupancy)
     assert r["cost_map"] == {"url": f"/api/results/{r['id']}/cost.png", "width": 64, "height": 64}
+
+
+@pytest.mark.parametrize("text", ["Don't squeeze through tight gaps, and hurry.", "pick tight gaps, not broad ones"])
+def test_the_reading_is_the_same_through_python_and_the_web_api(client: TestClient, text: str) -> None:
+    from igprm.reading import read
+
+    res = client.post("/api/plan", json={**GOOD, "instruction": text, "force": True})
+    assert res.status_code == 200, res.text
+    r = res.json()["results"][0]
+    assert r["interpretation"]["reading"] == r["reading"] == json.loads(json.dumps(read(text).to_dict()))
 
 
 def test_plan_on_a_bundled_building_map_with_the_indoor_model(client: TestClient) -> None:
