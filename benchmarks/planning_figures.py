@@ -82,9 +82,10 @@ def smoothing_figure(out: Path) -> dict[str, Any]:
     refiner = PathRefiner(occ, cost)
     dist = ndimage.distance_transform_edt(~occ)
 
-    def clearance(path: np.ndarray) -> float:
-        samples = np.concatenate([a + np.linspace(0, 1, 50)[:, None] * (b - a) for a, b in zip(path[:-1], path[1:])])
-        return float(np.median(dist[samples[:, 1].astype(int), samples[:, 0].astype(int)]))
+    def along(path: np.ndarray) -> np.ndarray:       # distance to obstacles every 0.25 px of arc
+        samples = np.concatenate([a + np.linspace(0, 1, max(2, int(np.ceil(np.hypot(*(b - a)) * 4))))[:, None] * (b - a)
+                                  for a, b in zip(path[:-1], path[1:])])
+        return dist[samples[:, 1].astype(int), samples[:, 0].astype(int)]
 
     p_raw, p_ref = raw.path_pixels, refined.path_pixels
     both = np.concatenate([p_raw, p_ref])
@@ -92,7 +93,9 @@ def smoothing_figure(out: Path) -> dict[str, Any]:
     hi = np.minimum(np.ceil(both.max(0)) + 25, [occ.shape[1], occ.shape[0]]).astype(int)
     crop = (slice(lo[1], hi[1]), slice(lo[0], hi[0]))
     stats = {name: {"points": len(p), "length_px": path_length(p), "cost": refiner.cost_of(p),
-                    "median_clearance_px": clearance(p)} for name, p in (("raw", p_raw), ("refined", p_ref))}
+                    "median_clearance_px": float(np.median(along(p))),
+                    "share_within_2px": float(np.mean(along(p) <= 2.0))}
+             for name, p in (("raw", p_raw), ("refined", p_ref))}
     res = prepared.grid.resolution
     title = (f"raw {len(p_raw)} pts, {stats['raw']['length_px'] * res:.1f} m  |  refined {len(p_ref)} pts, "
              f"{stats['refined']['length_px'] * res:.1f} m")

@@ -4,7 +4,8 @@ For each test instance (one roadmap seed, ``child_seed(seed, i, 0)``, 300 nodes)
 roadmap path, the shortcut path and the shortcut + smoothed path
 (:func:`igprm.planning.smoothing.refine_path`, ``smooth=False`` / ``True``) are scored as
 ``igprm evaluate`` scores (success, SPL) and measured (length px, cost under the edge rule,
-waypoints, median clearance to obstacles along the path, refinement ms).
+waypoints, median clearance to obstacles along the path and the share of its length within
+2 px of an obstacle, by arc length, refinement ms).
 
 Usage::
 
@@ -31,9 +32,22 @@ from igprm.planning.roadmap import build_roadmap
 from igprm.planning.smoothing import PathRefiner
 
 
+def _samples(path: np.ndarray, spacing: float = 0.25) -> np.ndarray:
+    """Points along ``path`` every ``spacing`` px (by arc length)."""
+    return np.concatenate([a + np.linspace(0, 1, max(2, int(np.ceil(np.hypot(*(b - a)) / spacing))))[:, None] * (b - a)
+                           for a, b in zip(path[:-1], path[1:])])
+
+
 def _clearance(dist: np.ndarray, path: np.ndarray) -> float:
-    samples = np.concatenate([a + np.linspace(0, 1, 20)[:, None] * (b - a) for a, b in zip(path[:-1], path[1:])])
-    return float(np.median(dist[samples[:, 1].astype(int), samples[:, 0].astype(int)]))
+    """Median distance (px, cell-centre EDT) to the nearest obstacle along the path."""
+    s = _samples(path)
+    return float(np.median(dist[s[:, 1].astype(int), s[:, 0].astype(int)]))
+
+
+def _close(dist: np.ndarray, path: np.ndarray, within: float = 2.0) -> float:
+    """Share of the path's length in cells whose centre is within ``within`` px of an obstacle."""
+    s = _samples(path)
+    return float(np.mean(dist[s[:, 1].astype(int), s[:, 0].astype(int)] <= within))
 
 
 def run(data: Path, envs: Sequence[str], nodes: int, seed: int, limit: int | None) -> dict[str, Any]:
@@ -58,7 +72,8 @@ def run(data: Path, envs: Sequence[str], nodes: int, seed: int, limit: int | Non
                 cell = acc.setdefault(name, {})
                 for key, val in (("success", row["success"]), ("spl", row["spl"]), ("length", row["length"]),
                                  ("cost", refiner.cost_of(path)), ("points", len(path)),
-                                 ("clearance", _clearance(dist, path)), ("ms", ms)):
+                                 ("clearance", _clearance(dist, path)), ("close", _close(dist, path)),
+                                 ("ms", ms)):
                     cell.setdefault(key, []).append(float(val))
         out[env] = {name: {k: (statistics.median(v) if k == "ms" else float(np.mean(v))) for k, v in cell.items()}
                     for name, cell in acc.items()}
@@ -76,13 +91,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--json", action="store_true")
     args = p.parse_args(argv)
     res = run(args.data, [e for e in args.envs.split(",") if e], args.nodes, args.seed, args.limit)
-    print("| env | path | success | SPL | length px | cost | waypoints | median clearance px | ms |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| env | path | success | SPL | length px | cost | waypoints | median clearance px | length within 2 px "
+          "of a wall | ms |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for env, rows in res.items():
         for name in ("raw", "shortcut", "smoothed"):
             r = rows[name]
             print(f"| {env} | {name} | {r['success']:.3f} | {r['spl']:.3f} | {r['length']:.2f} | {r['cost']:.3f} | "
-                  f"{r['points']:.1f} | {r['clearance']:.2f} | {r['ms']:.2f} |")
+                  f"{r['points']:.1f} | {r['clearance']:.2f} | {r['close']:.3f} | {r['ms']:.2f} |")
     if args.json:
         print(json.dumps(res))
     return 0

@@ -67,8 +67,8 @@ def test_smoothing_keeps_the_path_free_and_within_its_slack(case, clearance):
     np.testing.assert_array_equal(out[-1], path[-1])
     _assert_free(occ, out)
     # Each move may cost at most SMOOTH_SLACK more than what it replaced; a path's moves
-    # (2 push parities and 2 x 2 rounding parities) compound to at most (1 + slack) ** 6.
-    assert _cost(out, cost) <= _cost(short, cost) * (1 + SMOOTH_SLACK) ** 6 + 1e-9
+    # (2 push parities, the bends, 2 x 2 rounding parities) compound to (1 + slack) ** 7.
+    assert _cost(out, cost) <= _cost(short, cost) * (1 + SMOOTH_SLACK) ** 7 + 1e-9
 
 
 def test_shortcut_straightens_a_zigzag_in_open_space():

@@ -16,7 +16,9 @@ and refines paths on it; :func:`refine_path` is the one-call form.
 
   1. *Clearance*: every inner waypoint closer than ``clearance`` px to an obstacle square is
      pushed straight away from the nearest one, to that distance (or as far as its two
-     segments allow: the push is halved up to twice).
+     segments allow: the push is halved up to twice); then every segment that passes a
+     cell within about ``clearance`` px of an obstacle is bent: a new waypoint at its
+     near-wall sample closest to its middle, pushed away the same way.
   2. *Corner rounding*: :data:`ROUNDS` rounds of Chaikin corner cutting (each inner corner
      ``P`` between ``A`` and ``B`` becomes ``P + (A - P) / 4`` and ``P + (B - P) / 4``).
 
@@ -36,6 +38,7 @@ import logging
 from typing import Any
 
 import numpy as np
+from scipy import ndimage
 
 from igprm.costmap import check_cost_map
 from igprm.errors import ParameterError
@@ -73,6 +76,7 @@ class PathRefiner:
         self.maps = exact_maps(self.occupancy)
         self._coster = None if self.cost is None else edge_cost(self.cost, floor=self.floor, step=self.step,
                                                                 quick=False)
+        self._near: dict[float, np.ndarray] = {}
 
     # ------------------------------------------------------------------ segment tests
     def measure(self, p0: np.ndarray, p1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -217,6 +221,72 @@ class PathRefiner:
                 shift[idx] /= 2.0
         return out
 
+    def _near_walls(self, clearance: float) -> np.ndarray:
+        """bool (H, W): cells within about ``clearance`` + 1 px of an obstacle (cached per
+        clearance; a candidate flag only, :meth:`_nearest_obstacle` measures exactly)."""
+        key = float(clearance)
+        if key not in self._near:
+            r = int(np.ceil(clearance)) + 1
+            yy, xx = np.mgrid[-r:r + 1, -r:r + 1]
+            self._near[key] = ndimage.binary_dilation(self.occupancy, structure=(xx * xx + yy * yy) <= r * r)
+        return self._near[key]
+
+    def _bend(self, pts: np.ndarray, clearance: float) -> np.ndarray:
+        """Segments that pass closer than ``clearance`` px to an obstacle get one new
+        waypoint: the sample (every 2 px) in a near-wall cell closest to the segment's middle,
+        pushed away from its nearest obstacle square (halving the push up to twice). Each
+        bend replaces one segment and is checked like any move, so all are tested at once."""
+        near = self._near_walls(clearance)
+        h, w = self.occupancy.shape
+        p0, p1 = pts[:-1], pts[1:]
+        d = p1 - p0
+        count = np.maximum(np.ceil(np.hypot(d[:, 0], d[:, 1]) / 2.0).astype(np.intp) - 1, 0)
+        seg = np.repeat(np.arange(len(p0)), count)
+        if len(seg) == 0:
+            return pts
+        first = np.cumsum(count) - count
+        t = (np.arange(len(seg)) - first[seg] + 1) / (count[seg] + 1)
+        samples = p0[seg] + t[:, None] * d[seg]
+        flagged = near[np.clip(samples[:, 1].astype(np.intp), 0, h - 1), np.clip(samples[:, 0].astype(np.intp), 0, w - 1)]
+        idx = np.flatnonzero(flagged)
+        if len(idx) == 0:
+            return pts
+        order = np.lexsort((np.abs(t[idx] - 0.5), seg[idx]))
+        idx = idx[order]
+        firsts = idx[np.concatenate([[True], seg[idx][1:] != seg[idx][:-1]])]   # one sample per segment
+        segs, cands, shifts = [], [], []
+        for i in firsts:
+            found = self._nearest_obstacle(samples[i], clearance)
+            if found is not None:
+                segs.append(int(seg[i]))
+                cands.append(samples[i])
+                shifts.append(found[1] * (clearance - found[0]))
+        if not segs:
+            return pts
+        sg, base, shift = np.asarray(segs), np.asarray(cands), np.asarray(shifts)
+        chosen = np.full((len(sg), 2), np.nan)
+        todo = np.ones(len(sg), dtype=bool)
+        for _ in range(_PUSH_TRIES):
+            k = np.flatnonzero(todo)
+            if len(k) == 0:
+                break
+            q = base[k] + shift[k]
+            on_map = (q[:, 0] >= 0) & (q[:, 0] < w) & (q[:, 1] >= 0) & (q[:, 1] < h)
+            q = np.where(on_map[:, None], q, base[k])
+            ok = on_map & self._accept([p0[sg[k]], p1[sg[k]]], [p0[sg[k]], q, p1[sg[k]]])
+            chosen[k[ok]] = q[ok]
+            todo[k[ok]] = False
+            shift[k] /= 2.0
+        good = ~np.isnan(chosen[:, 0])
+        if not good.any():
+            return pts
+        count_new = np.ones(len(pts), dtype=np.intp)
+        count_new[sg[good]] = 2                              # a bent segment's start point, then the bend
+        out = np.repeat(pts, count_new, axis=0)
+        at = np.cumsum(count_new) - count_new
+        out[at[sg[good]] + 1] = chosen[good]
+        return out
+
     def _round(self, pts: np.ndarray) -> np.ndarray:
         """One round of Chaikin corner cutting, odd and even corners in turn, each cut checked."""
         out = pts
@@ -245,7 +315,7 @@ class PathRefiner:
         pts = self.shortcut(path)
         if smooth and len(pts) > 2:
             if clearance > 0:
-                pts = self._push(pts, float(clearance))
+                pts = self._bend(self._push(pts, float(clearance)), float(clearance))
             for _ in range(ROUNDS):
                 pts = self._round(pts)
         log.debug("refined a %d-point path to %d points (smooth=%s)", len(path), len(pts), smooth)
