@@ -17,7 +17,7 @@ and refines paths on it; :func:`refine_path` is the one-call form.
   1. *Clearance*: every inner waypoint closer than ``clearance`` px to an obstacle square is
      pushed straight away from the nearest one, to that distance (or as far as its two
      segments allow: the push is halved up to twice); then every segment that passes a
-     cell within about ``clearance`` px of an obstacle is bent: a new waypoint at its
+     cell within ``ceil(clearance) + 1`` cells of an obstacle is bent: a new waypoint at its
      near-wall sample closest to its middle, pushed away the same way.
   2. *Corner rounding*: :data:`ROUNDS` rounds of Chaikin corner cutting (each inner corner
      ``P`` between ``A`` and ``B`` becomes ``P + (A - P) / 4`` and ``P + (B - P) / 4``).
@@ -38,7 +38,6 @@ import logging
 from typing import Any
 
 import numpy as np
-from scipy import ndimage
 
 from igprm.costmap import check_cost_map
 from igprm.errors import ParameterError
@@ -76,7 +75,7 @@ class PathRefiner:
         self.maps = exact_maps(self.occupancy)
         self._coster = None if self.cost is None else edge_cost(self.cost, floor=self.floor, step=self.step,
                                                                 quick=False)
-        self._near: dict[float, np.ndarray] = {}
+        self._integral: np.ndarray | None = None
 
     # ------------------------------------------------------------------ segment tests
     def measure(self, p0: np.ndarray, p1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -221,22 +220,28 @@ class PathRefiner:
                 shift[idx] /= 2.0
         return out
 
-    def _near_walls(self, clearance: float) -> np.ndarray:
-        """bool (H, W): cells within about ``clearance`` + 1 px of an obstacle (cached per
-        clearance; a candidate flag only, :meth:`_nearest_obstacle` measures exactly)."""
-        key = float(clearance)
-        if key not in self._near:
-            r = int(np.ceil(clearance)) + 1
-            yy, xx = np.mgrid[-r:r + 1, -r:r + 1]
-            self._near[key] = ndimage.binary_dilation(self.occupancy, structure=(xx * xx + yy * yy) <= r * r)
-        return self._near[key]
+    def _near_walls(self, points: np.ndarray, clearance: float) -> np.ndarray:
+        """bool (K,): points whose cell has an obstacle cell within ``ceil(clearance) + 1``
+        cells (chessboard; a candidate flag only, :meth:`_nearest_obstacle` measures
+        exactly), from a summed-area table of the occupancy built once per refiner."""
+        if self._integral is None:
+            table = np.zeros((self.occupancy.shape[0] + 1, self.occupancy.shape[1] + 1), dtype=np.int32)
+            np.cumsum(np.cumsum(self.occupancy, axis=0, dtype=np.int32), axis=1, out=table[1:, 1:])
+            self._integral = table
+        h, w = self.occupancy.shape
+        r = int(np.ceil(clearance)) + 1
+        col = np.clip(points[:, 0].astype(np.intp), 0, w - 1)
+        row = np.clip(points[:, 1].astype(np.intp), 0, h - 1)
+        r0, r1 = np.maximum(row - r, 0), np.minimum(row + r + 1, h)
+        c0, c1 = np.maximum(col - r, 0), np.minimum(col + r + 1, w)
+        t = self._integral
+        return (t[r1, c1] - t[r0, c1] - t[r1, c0] + t[r0, c0]) > 0
 
     def _bend(self, pts: np.ndarray, clearance: float) -> np.ndarray:
         """Segments that pass closer than ``clearance`` px to an obstacle get one new
         waypoint: the sample (every 2 px) in a near-wall cell closest to the segment's middle,
         pushed away from its nearest obstacle square (halving the push up to twice). Each
         bend replaces one segment and is checked like any move, so all are tested at once."""
-        near = self._near_walls(clearance)
         h, w = self.occupancy.shape
         p0, p1 = pts[:-1], pts[1:]
         d = p1 - p0
@@ -247,7 +252,7 @@ class PathRefiner:
         first = np.cumsum(count) - count
         t = (np.arange(len(seg)) - first[seg] + 1) / (count[seg] + 1)
         samples = p0[seg] + t[:, None] * d[seg]
-        flagged = near[np.clip(samples[:, 1].astype(np.intp), 0, h - 1), np.clip(samples[:, 0].astype(np.intp), 0, w - 1)]
+        flagged = self._near_walls(samples, clearance)
         idx = np.flatnonzero(flagged)
         if len(idx) == 0:
             return pts
