@@ -268,17 +268,28 @@ def join_by_grid(point: np.ndarray, points: np.ndarray, occupancy: np.ndarray, c
     """Join ``point`` (x, y) to the roadmap node nearest along the grid, for a query point
     that sees none of its neighbour nodes: the shortest 8-connected path (no corner
     cutting) through the cells of ``point``'s region (its cheap region, cost <
-    :data:`REPAIR_LEVEL`, when its cell is cheap, else the free space) to a cell holding a
-    node, shortened like a bridge. None when the region holds no node."""
+    :data:`REPAIR_LEVEL`, when its cell is cheap and that region holds a node, else its free
+    region) to a cell holding a node, shortened like a bridge. None when neither holds one."""
     h, w = occupancy.shape
     cell = int(point[1]) * w + int(point[0])
-    level: float | None = None
-    mask = ~occupancy
+    cells = points[:, 1].astype(np.intp) * w + points[:, 0].astype(np.intp)
+    levels: list[float | None] = [None]
     if cost is not None and cost.ravel()[cell] < REPAIR_LEVEL:
-        level, mask = REPAIR_LEVEL, ~occupancy & (cost < REPAIR_LEVEL)
+        levels.insert(0, REPAIR_LEVEL)
+    for level in levels:
+        found = _join_at(point, cell, cells, points, occupancy, cost, level, check)
+        if found is not None:
+            return found
+    return None
+
+
+def _join_at(point: np.ndarray, cell: int, cells: np.ndarray, points: np.ndarray, occupancy: np.ndarray,
+             cost: np.ndarray | None, level: float | None, check: Checker) -> Join | None:
+    """:func:`join_by_grid` within one level's region (None: the free space)."""
+    h, w = occupancy.shape
+    mask = ~occupancy if level is None or cost is None else ~occupancy & (cost < level)
     labels, _ = ndimage.label(mask)
     region = labels == labels.ravel()[cell]
-    cells = points[:, 1].astype(np.intp) * w + points[:, 0].astype(np.intp)
     candidates = np.flatnonzero(region.ravel()[cells])
     if len(candidates) == 0:
         return None
