@@ -210,3 +210,18 @@ def test_held_out_building_never_in_training(tmp_path):
     again = build_dataset("building", tmp_path / "again", seed=3, counts={"train": 24, "val": 6, "test": 12},
                           progress=False, jobs=2)
     assert {k: v["sha256"] for k, v in again["files"].items()} == {k: v["sha256"] for k, v in manifest["files"].items()}
+
+
+def test_evaluation_sets_of_a_building_row():
+    from igprm.experiments.summary import ALL_SETS, instruction_sets, sets_of
+
+    row = {"instruction_set": "unseen", "env": "building", "intent": "wide+careful", "unseen_building": True}
+    got = sets_of(row)
+    assert got[:3] == ["unseen", "all", "unseen_building"]
+    assert {"passage=wide", "pace=careful", "composite", "unseen_building/passage=wide",
+            "unseen_building/composite"} <= set(got)
+    assert "robot=wheeled" not in got and "single" not in got
+    plain = sets_of({**row, "intent": "none", "unseen_building": False})
+    assert "nothing_said" in plain and not any(s.startswith("unseen_building/") for s in plain)
+    sets = instruction_sets(False, True, readings=True)
+    assert set(got) <= set(sets) <= set(ALL_SETS)

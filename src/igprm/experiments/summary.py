@@ -21,7 +21,8 @@ Instruction sets of an instance: its ``instruction_set`` (``seen``/``unseen`` fr
 dataset, or ``custom`` under ``--instructions``), ``all``, and for indoor and building data
 ``unseen_building`` or ``seen_building``. Building data (intents are reading keys) adds one
 set per said field value (``passage=wide``, ``pace=careful``, ``robot=legged``, ...) and
-``single`` (one field said), ``composite`` (two or more) or ``nothing_said`` ("none").
+``single`` (one field said), ``composite`` (two or more) or ``nothing_said`` ("none"), and
+the same sets restricted to the held-out building (``unseen_building/passage=wide``, ...).
 """
 
 from __future__ import annotations
@@ -42,9 +43,11 @@ BOUNDS: dict[str, tuple[float, float]] = {"success": (0.0, 1.0), "spl": (0.0, 1.
 #: The sets of the building environment's readings (module docstring).
 READING_SETS: tuple[str, ...] = (*(f"{f}={v}" for f, vals in FIELD_VALUES.items() for v in vals),
                                  "single", "composite", "nothing_said")
+#: The reading sets restricted to the held-out building(s): ``unseen_building/passage=wide``, ...
+HELD_OUT_READING_SETS: tuple[str, ...] = tuple(f"unseen_building/{r}" for r in READING_SETS)
 #: Every instruction set name, in report order.
 ALL_SETS: tuple[str, ...] = ("seen", "unseen", "custom", "all", "seen_building", "unseen_building",
-                             *READING_SETS)
+                             *READING_SETS, *HELD_OUT_READING_SETS)
 
 
 def instruction_sets(custom: bool, buildings: bool, readings: bool = False) -> tuple[str, ...]:
@@ -55,7 +58,7 @@ def instruction_sets(custom: bool, buildings: bool, readings: bool = False) -> t
     if buildings:
         sets += ["seen_building", "unseen_building"]
     if readings:
-        sets += list(READING_SETS)
+        sets += [*READING_SETS, *HELD_OUT_READING_SETS]
     return tuple(sets)
 
 
@@ -75,7 +78,10 @@ def sets_of(row: dict[str, Any]) -> list[str]:
     elif row.get("unseen_building") is False:
         out.append("seen_building")
     if row.get("env") == "building":
-        out += reading_sets(str(row["intent"]))
+        mine = reading_sets(str(row["intent"]))
+        out += mine
+        if row.get("unseen_building") is True:
+            out += [f"unseen_building/{r}" for r in mine]
     return out
 
 
