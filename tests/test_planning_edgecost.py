@@ -16,7 +16,7 @@ from igprm.planning.edgecost import (DEFAULT_FLOOR, DEFAULT_STEP, check_floor_st
                                      segment_cells, segment_weight)
 
 
-def _ref_cells(p0, p1):
+def _ref_cells(p0, p1, shape=(10**9, 10**9)):
     """Reference traversal: every grid line crossed (found by scanning all lines), the
     pieces between consecutive crossings, cells by the point convention (floor) of the
     crossing points and of the piece midpoints, as metrics.path_cells collects them.
@@ -37,12 +37,13 @@ def _ref_cells(p0, p1):
     def point(t):
         return x0 + t * (x1 - x0), y0 + t * (y1 - y0)
 
+    def cell(x, y):  # the cell a point lies in; a point that rounds onto the far edge stays on the map
+        return min(math.floor(y), shape[0] - 1), min(math.floor(x), shape[1] - 1)
+
     for t in ts:
-        x, y = point(t)
-        out.setdefault((math.floor(y), math.floor(x)), 0.0)
+        out.setdefault(cell(*point(t)), 0.0)
     for ta, tb in zip(ts[:-1], ts[1:]):
-        x, y = point(0.5 * (ta + tb))
-        key = (math.floor(y), math.floor(x))
+        key = cell(*point(0.5 * (ta + tb)))
         out[key] = out.get(key, 0.0) + (tb - ta) * length
     return out
 
@@ -53,8 +54,14 @@ def _ref_weight(p0, p1, cost, floor, step):
     if length == 0:
         return 0.0
     base = float(cost.min())
-    extra = sum((float(cost[r, c]) - base) * max(l, step) for (r, c), l in _ref_cells(p0, p1).items())
+    extra = sum((float(cost[r, c]) - base) * max(l, step) for (r, c), l in _ref_cells(p0, p1, cost.shape).items())
     return (floor + base) * length + extra
+
+
+def _on_grid_line(a, b) -> bool:
+    """Whether the segment a -> b lies on a grid line (x or y constant and integral)."""
+    (x0, y0), (x1, y1) = a, b
+    return (x0 == x1 and float(x0).is_integer()) or (y0 == y1 and float(y0).is_integer())
 
 
 def _near_corner_cells(a, b, tol=1e-9):
@@ -92,7 +99,10 @@ def test_vectorised_weights_equal_the_cell_by_cell_reference(segs, seed, floor, 
     want = [_ref_weight(a, b, cost, floor, step) for a, b in zip(p0, p1)]
     # A pass within GRID_EPS of a grid corner counts as through it (the reference would
     # charge the corner cell that rounding clips by 1e-16 px): compare elsewhere.
-    generic = [i for i, (a, b) in enumerate(zip(p0, p1)) if not _near_corner_cells(a, b, 1e-8)]
+    # A segment running along a grid line touches the cells on both sides, which the
+    # midpoint reference cannot tell apart: compare elsewhere too.
+    generic = [i for i, (a, b) in enumerate(zip(p0, p1))
+               if not _near_corner_cells(a, b, 1e-8) and not _on_grid_line(a, b)]
     np.testing.assert_allclose(got[generic], np.array(want)[generic], rtol=1e-9, atol=1e-12)
     length = np.hypot(*(p1 - p0).T)
     assert np.all(got >= (floor + cost.min()) * length - 1e-12)
