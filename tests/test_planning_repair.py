@@ -14,7 +14,7 @@ from scipy.sparse.csgraph import connected_components
 from igprm.errors import ParameterError
 from igprm.metrics import path_success
 from igprm.planning.edgecost import edge_weights
-from igprm.planning.repair import grid_edges
+from igprm.planning.gridgraph import grid_edges
 from igprm.planning.roadmap import build_roadmap
 from test_planning_reference import fine_path_free, grid_strategy, ref_segment_free
 

@@ -96,6 +96,7 @@ class MapRoadmap:
     notes: list[str] = field(default_factory=list)
     _orig_maps: CollisionMaps | None = field(default=None, init=False, repr=False)
     _fallback: "MapRoadmap | None" = field(default=None, init=False, repr=False)
+    _refiner: Any = field(default=None, init=False, repr=False)
     _labels: np.ndarray | None = field(default=None, init=False, repr=False)
     _orig_cost: np.ndarray | None = field(default=None, init=False, repr=False)
 
@@ -189,10 +190,12 @@ class MapRoadmap:
 
     def _refined(self, path: np.ndarray, cost_orig: np.ndarray | None) -> np.ndarray:
         """``path`` shortcut and smoothed on the original map under the same cost rule
-        (:func:`igprm.planning.smoothing.refine_path`)."""
-        from igprm.planning.smoothing import refine_path
+        (:class:`igprm.planning.smoothing.PathRefiner`, prepared once per map)."""
+        if self._refiner is None:
+            from igprm.planning.smoothing import PathRefiner
 
-        return refine_path(path, self.grid.occupancy, cost_orig, DEFAULT_FLOOR, smooth=True)
+            self._refiner = PathRefiner(self.grid.occupancy, cost_orig, floor=DEFAULT_FLOOR)
+        return self._refiner.refine(path, smooth=True)
 
     def _success(self, path: np.ndarray, s: np.ndarray, g: np.ndarray, coords: str, plan: PlanResult,
                  repaired: int) -> MapPlanResult:

@@ -69,7 +69,7 @@ def save_map_roadmap(prepared: Any, path: PathLike) -> Path:
         "policy": rm.policy, "seed": prepared.seed, "nodes": prepared.nodes, "k": rm.k, "radius": rm.radius,
         "floor": rm.floor, "step": rm.step, "down": prepared.resampling.down, "up": prepared.resampling.up,
         "default_pixels": bool(prepared.default_pixels), "build_ms": rm.build_ms,
-        "build_timings": dict(prepared.timings), "refine": bool(prepared.refine),
+        "build_timings": dict(prepared.timings), "refine": bool(prepared.refine), "repair": bool(rm.repair),
         "notes": list(prepared.notes), "interpretation": prepared.interpretation,
     }
     arrays: dict[str, np.ndarray] = {
@@ -207,7 +207,8 @@ def load_map_roadmap(path: PathLike, *, map: Any = None) -> Any:
                                    or not radius > 0 or radius == float("inf")):
             raise ValueError(f"'radius' must be a positive number or null, got {radius!r}")
         roadmap = Roadmap(arrays["points"], arrays["edges"], arrays["weights"], working.occupancy, cost, meta["policy"], k, radius,
-                          float(meta["floor"]), float(meta["step"]), float(meta.get("build_ms", 0.0)))
+                          float(meta["floor"]), float(meta["step"]), float(meta.get("build_ms", 0.0)),
+                          repair=bool(meta.get("repair", False)))
         if roadmap.occupancy.shape != working_shape:
             raise ValueError("working map shape mismatch")
         prepared = MapRoadmap(grid=plan_grid, resampling=rs, cost=cost, roadmap=roadmap, planner=meta["planner"],

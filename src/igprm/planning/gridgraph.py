@@ -15,7 +15,6 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from igprm.errors import PointError
-from igprm.planning.astar import astar
 from igprm.planning.collision import CollisionMaps
 
 _SQRT2 = math.sqrt(2.0)
@@ -42,22 +41,30 @@ def dedupe_path(points: np.ndarray) -> np.ndarray:
     return pts[keep].copy()
 
 
-def grid_graph(free: np.ndarray) -> csr_matrix:
-    """8-connected graph over the cells of ``free`` (bool (h, w)); diagonal moves need both
-    side cells free (no corner cutting); weights 1 and sqrt(2)."""
-    h, w = free.shape
+def grid_edges(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The 8-connected moves between True cells of ``mask`` (bool (h, w)), each once:
+    (from, to) flat indices ``row * w + col`` and lengths 1 or sqrt(2); diagonal moves need
+    both side cells True (no corner cutting)."""
+    h, w = mask.shape
     idx = np.arange(h * w).reshape(h, w)
     src, dst, wt = [], [], []
     for dr, dc, length in ((0, 1, 1.0), (1, 0, 1.0), (1, 1, _SQRT2), (1, -1, _SQRT2)):
         ra, rb = slice(0, h - dr), slice(dr, h)
         ca, cb = (slice(0, w - dc), slice(dc, w)) if dc >= 0 else (slice(1, w), slice(0, w - 1))
-        ok = free[ra, ca] & free[rb, cb]
+        ok = mask[ra, ca] & mask[rb, cb]
         if dr and dc:
-            ok &= free[ra, cb] & free[rb, ca]
+            ok &= mask[ra, cb] & mask[rb, ca]
         src.append(idx[ra, ca][ok])
         dst.append(idx[rb, cb][ok])
         wt.append(np.full(int(ok.sum()), length))
-    s, d, ww = np.concatenate(src), np.concatenate(dst), np.concatenate(wt)
+    return np.concatenate(src), np.concatenate(dst), np.concatenate(wt)
+
+
+def grid_graph(free: np.ndarray) -> csr_matrix:
+    """8-connected graph over the cells of ``free`` (bool (h, w)): :func:`grid_edges` as a
+    sparse (h*w, h*w) matrix."""
+    h, w = free.shape
+    s, d, ww = grid_edges(free)
     return csr_matrix((ww, (s, d)), shape=(h * w, h * w))
 
 
@@ -96,6 +103,8 @@ def repair_segment(occ: np.ndarray, cost: np.ndarray | None, a: np.ndarray, b: n
             margin: int) -> np.ndarray | None:
     """Grid A* from ``a`` to ``b`` (original px) on a window around them, then on one four
     times wider; None when both fail."""
+    from igprm.planning.astar import astar  # astar -> roadmap -> repair -> this module
+
     h, w = occ.shape
     for m in (margin, 4 * margin):
         x0 = max(0, int(min(a[0], b[0])) - m)

@@ -35,7 +35,6 @@ Deterministic: no random numbers are drawn.
 from __future__ import annotations
 
 import logging
-import math
 from dataclasses import dataclass
 from typing import Callable
 
@@ -43,6 +42,8 @@ import numpy as np
 from scipy import ndimage
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
+
+from igprm.planning.gridgraph import grid_edges
 
 log = logging.getLogger(__name__)
 
@@ -52,7 +53,6 @@ REPAIR_RULE = "cheap-region-bridges-safe-drops-grid-join"
 REPAIR_LEVEL = 0.5
 #: The most chain points one waypoint looks ahead when shortening a bridge.
 _LOOKAHEAD = 96
-_SQRT2 = math.sqrt(2.0)
 #: The chain offsets a waypoint tries (a geometric ladder up to the look-ahead, and the end).
 _AHEAD = np.array([1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96])
 
@@ -71,25 +71,6 @@ class Bridges:
     weights: np.ndarray
     peaks: np.ndarray
     joined: int
-
-
-def grid_edges(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The 8-connected moves between True cells of ``mask`` (bool (h, w)), each once:
-    (from, to) flat indices ``row * w + col`` and lengths 1 or sqrt(2); diagonal moves need
-    both side cells True (no corner cutting)."""
-    h, w = mask.shape
-    idx = np.arange(h * w).reshape(h, w)
-    src, dst, wt = [], [], []
-    for dr, dc, length in ((0, 1, 1.0), (1, 0, 1.0), (1, 1, _SQRT2), (1, -1, _SQRT2)):
-        ra, rb = slice(0, h - dr), slice(dr, h)
-        ca, cb = (slice(0, w - dc), slice(dc, w)) if dc >= 0 else (slice(1, w), slice(0, w - 1))
-        ok = mask[ra, ca] & mask[rb, cb]
-        if dr and dc:
-            ok &= mask[ra, cb] & mask[rb, ca]
-        src.append(idx[ra, ca][ok])
-        dst.append(idx[rb, cb][ok])
-        wt.append(np.full(int(ok.sum()), length))
-    return np.concatenate(src), np.concatenate(dst), np.concatenate(wt)
 
 
 def _node_graph(n: int, edges: np.ndarray) -> csr_matrix:
