@@ -50,7 +50,7 @@ SAMPLE_M = 0.05
 START_CLEARANCE_M = 0.4
 MIN_PAIR_M, PAIR_FRACTION = 8.0, 0.35
 #: Synthetic steps: patches of this side (m) on cells with at least this clearance (m).
-STEP_SIDE_M, STEP_CLEARANCE_M, STEPS_PER_100M2 = (0.5, 1.0), 1.2, 1.0
+STEP_SIDE_M, STEP_CLEARANCE_M, STEPS_PER_100M2 = (0.5, 1.0), 1.5, 4.0
 
 
 #: Rounding allowance (m) of the comparisons, so 0.1 + 0.2 m counts as 0.3 m.
