@@ -88,10 +88,12 @@ def effect_figure(out: str | Path, *, map_name: str = "willow-full", model: Any 
     panels = []
     for t in (wide, rapid):
         other = rapid if t == wide else wide
-        panels.append({"occupancy": grid.occupancy, "cost": prepared[t].cost_map, "start": px_s, "goal": px_g,
+        cost = prepared[t].cost_map
+        cost = cost() if callable(cost) else cost  # a method in igprm.dropin, a property before
+        panels.append({"occupancy": grid.occupancy, "cost": cost, "start": px_s, "goal": px_g,
                        "path": paths[t].path_pixels,
                        "extra_paths": {f"{'rapid' if t == wide else 'wide'}: {other}": paths[other].path_pixels},
-                       "title": f"cost of {t!r}, its path solid"})
+                       "title": f"{'wide' if t == wide else 'rapid'}: its cost, its path solid"})
     return _save(figure_plans(panels, ncols=2, dpi=110), out)
 
 
