@@ -27,7 +27,7 @@ PLANNERS = ("igprm", "prm", "astar")
 
 def add_map_arguments(p: argparse.ArgumentParser) -> None:
     """Arguments shared by ``plan`` and ``roadmap build``: map, cost source, roadmap size."""
-    from igprm.resample import DEFAULT_NODE_DENSITY, DEFAULT_TILE
+    from igprm.resample import DEFAULT_NODE_DENSITY, DEFAULT_TILE, MAX_NODES_PER_M2
 
     p.add_argument("--map", required=True, help="map file: map_server YAML, PNG/PGM image or .npy")
     p.add_argument("--instruction", help="the sentence the path should honour (cost map from --model)")
@@ -38,8 +38,9 @@ def add_map_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--planner", choices=PLANNERS, default="igprm",
                    help="igprm (default), prm (plain shortest roadmap path) or astar (grid A*)")
     p.add_argument("--nodes", type=int, help="roadmap nodes (default: by free area, see --density)")
-    p.add_argument("--density", type=float, default=DEFAULT_NODE_DENSITY,
-                   help=f"roadmap nodes per free working pixel (default {DEFAULT_NODE_DENSITY})")
+    p.add_argument("--density", type=float,
+                   help=f"roadmap nodes per free working pixel (default {DEFAULT_NODE_DENSITY}, at most "
+                        f"{MAX_NODES_PER_M2:g} per free square metre)")
     p.add_argument("--k", type=int, default=DEFAULT_MAP_K, help=f"neighbours per node (default {DEFAULT_MAP_K})")
     p.add_argument("--seed", type=int, default=0, help="roadmap seed (default 0)")
     p.add_argument("--scale", type=float, help="working pixel size in m/px (default: the model's)")

@@ -202,7 +202,7 @@ def prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, model
     free = int(plan_working.free.sum())
     if free == 0:
         raise MapError(f"{label} has no free cell at the working scale {working.resolution:g} m/px")
-    n = node_count(free, opts.density) if opts.nodes is None else opts.nodes
+    n = node_count(free, opts.density, resolution=plan_working.resolution) if opts.nodes is None else opts.nodes
     roadmap = None
     if opts.planner != "astar":
         policy = check_policy(opts.planner)

@@ -10,7 +10,7 @@ from typing import Any
 
 from igprm.errors import ParameterError
 from igprm.planning.api import PLANNERS
-from igprm.resample import DEFAULT_MARGIN, DEFAULT_NODE_DENSITY, DEFAULT_TILE
+from igprm.resample import DEFAULT_MARGIN, DEFAULT_TILE
 
 #: Neighbours per roadmap node on real maps (docs/dropin.md measures the choice).
 DEFAULT_MAP_K = 20
@@ -30,7 +30,8 @@ class PlanOptions:
             A* on the working map).
         scale: working pixel size in m/px; None: the model's training scale with an
             instruction, the map's own resolution with a cost map or none.
-        density: nodes per free working pixel when ``nodes`` is None.
+        density: nodes per free working pixel when ``nodes`` is None; None: the default rule
+            (:func:`igprm.resample.node_count`: 0.2 per pixel, at most 5 per free square metre).
         k: neighbours per roadmap node.
         tile, margin: tiled prediction window and context (working px).
         force: plan even when the instruction is flagged ambiguous or looks unrelated.
@@ -51,7 +52,7 @@ class PlanOptions:
     seed: int = 0
     planner: str = "igprm"
     scale: float | None = None
-    density: float = DEFAULT_NODE_DENSITY
+    density: float | None = None
     k: int | None = DEFAULT_MAP_K
     tile: int = DEFAULT_TILE
     margin: int = DEFAULT_MARGIN

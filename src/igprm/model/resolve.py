@@ -16,7 +16,7 @@ from typing import Any
 from igprm.errors import ModelError
 
 #: The model used on map files when none is named (DESIGN.md: the building model).
-DEFAULT_MAP_MODEL = "indoor"  # TODO(lead): "building" once its weights are bundled
+DEFAULT_MAP_MODEL = "building"
 
 _MODELS: dict[tuple[str, str], Any] = {}
 _LOCK = threading.Lock()
