@@ -133,7 +133,7 @@ def test_list_maps_gives_bundled_and_synthetic_maps_with_sizes(client: TestClien
     willow = maps["willow-full"]
     assert (willow["width"], willow["height"]) == (grid.width, grid.height)
     assert willow["resolution"] == pytest.approx(grid.resolution)
-    assert willow["source"] == "bundled" and willow["model"] == "indoor"
+    assert willow["source"] == "bundled" and willow["model"] == "building"  # the map-file default
     assert maps["synthetic-7"]["width"] == 64 and maps["synthetic-7"]["model"] == "synthetic"
 
 
@@ -250,6 +250,33 @@ def test_plan_on_a_bundled_building_map_with_the_indoor_model(client: TestClient
     assert_collision_free(r["path"]["pixels"], grid.occupancy)
     assert r["interpretation"]["env"] == "indoor"
     assert r["working"]["down"] > 1  # resampled to the indoor model's scale
+
+
+def test_a_building_map_plans_with_the_building_model_by_default_and_its_regions(client: TestClient) -> None:
+    models = {m["name"]: m for m in client.get("/api/models").json()["models"]}
+    assert models["building"]["reads"] == "fields" and models["building"]["intents"] == []
+    assert "places" in models["building"]["examples"]
+    grid = load_map(bundled_map_path("willow-full"))
+    bundled = client.get("/api/maps/willow-full/regions").json()["region_sets"][0]
+    rid, name = bundled["id"], bundled["names"][0]
+    clear = ndimage.distance_transform_edt(grid.free) > 3
+    rows, cols = np.nonzero(clear)
+    start = [float(cols.min()) + 0.5, float(rows[cols.argmin()]) + 0.5]
+    goal = [float(cols.max()) + 0.5, float(rows[cols.argmax()]) + 0.5]
+    res = client.post("/api/plan", json={"map": "willow-full", "start": start, "goal": goal, "regions": rid,
+                                         "instruction": f"keep to the wide corridors and stay out of the {name}"})
+    assert res.status_code == 200, res.text
+    body = res.json()
+    r = body["results"][0]
+    assert body["model"] == "building"
+    assert r["reading"]["passage"] == "wide" and r["reading"]["avoid"] == [name]
+    assert r["places"]["avoid"] == [name] and r["places"]["mode"] in ("impassable", "penalised")
+    if r["success"] and r["places"]["mode"] == "impassable":
+        assert r["places"]["entered"][name] is False
+    unknown = client.post("/api/plan", json={"map": "willow-full", "start": start, "goal": goal, "regions": rid,
+                                             "instruction": "stay out of the ballroom"})
+    assert unknown.status_code == 422 and unknown.json()["error"] == "invalid_regions"
+    assert "ballroom" in unknown.json()["detail"]
 
 
 def test_world_coordinates_give_the_same_path(client: TestClient) -> None:
