@@ -9,6 +9,8 @@ Reports (``--json``: one JSON object as the last line):
   gap, the share of unseen synthetic sentences whose predicted cost (mean over the gap's
   passage mask) is >= 0.5 over the disfavoured gap and < 0.5 over the favoured one (both
   < 0.5 for ``shortest``); null when no synthetic cost model can be loaded;
+  ``fixture_frac_reading``: the same with the network conditioned on the structured
+  reading (:mod:`igprm.model.anchored`, the drop-in planner's default);
 * ``embed_ms``: median time to embed one new sentence with the bundled adapted embedder, warm;
 * ``interpret_cold_s``: wall time of a fresh ``igprm interpret --model synthetic TEXT``
   process (interpreter start included), median of ``--cold-runs``;
@@ -232,6 +234,12 @@ def run(args: argparse.Namespace) -> int:
     fixture = fixture_frac(model) if model is not None else None
     result["fixture_frac"] = None if fixture is None else fixture["fixture_frac"]
     result["fixture_per_intent"] = None if fixture is None else fixture["per_intent"]
+    if model is not None:  # the same network conditioned on the structured reading (the drop-in default)
+        from igprm.model.anchored import condition
+
+        anchored = fixture_frac(condition(model, "reading"))
+        result["fixture_frac_reading"] = anchored["fixture_frac"]
+        result["fixture_per_intent_reading"] = anchored["per_intent"]
     steps.update()
     result["embed_ms"] = embed_ms(args.runs)
     steps.update()
