@@ -30,8 +30,16 @@ def trained(tmp_path_factory):
     root = tmp_path_factory.mktemp("building")
     build_dataset("building", root / "data", seed=1, counts={"train": 12, "val": 4, "test": 1}, progress=False)
     result = train(load_dataset(root / "data", "train"), load_dataset(root / "data", "val"),
-                   out_dir=root / "run", epochs=1, batch_size=6, backbone_kwargs={"base": 4}, progress=False)
+                   out_dir=root / "run", epochs=1, batch_size=6, backbone_kwargs={"base": 4}, progress=False,
+                   derived={"clearance_px": 8})  # the optional derived channel, so torch and ONNX are checked with it
     return result.best_path
+
+
+def test_building_defaults():
+    from igprm.model.train import ENV_DEFAULTS
+
+    assert ENV_DEFAULTS["building"] == {"condition": "label", "missing_layers": "zeros", "derived": {},
+                                        "embedder": "reading", "projection": "identity"}
 
 
 def test_checkpoint_records_the_building_conditioning(trained):

@@ -47,11 +47,12 @@ BEST, LAST, HISTORY = "best.pt", "last.pt", "history.json"
 #: Values of settings added after the first format, for last.pt files that predate them.
 _SETTING_DEFAULTS = {"projection": "gaussian", "resample_instructions": False, "condition": "text", "derived": {}}
 #: Settings an environment implies when the caller leaves them at None: the building model
-#: is conditioned on the label's structured reading, reads a missing step layer as flat
-#: floor and derives a clearance channel (8 px = 0.8 m at its 0.1 m/px scale: every rule threshold
-#: is below 0.8 m).
+#: is conditioned on the label's structured reading and reads a missing step layer as flat
+#: floor. It derives no channel: a clearance channel (``derived={"clearance_px": 8}``) was
+#: measured to give nothing (docs/building.md: validation BCE 0.0593 with it, 0.0585 without;
+#: the same effect-benchmark fractions), so the plain network is the default.
 ENV_DEFAULTS: dict[str, dict[str, Any]] = {
-    "building": {"condition": "label", "missing_layers": "zeros", "derived": {"clearance_px": 8},
+    "building": {"condition": "label", "missing_layers": "zeros", "derived": {},
                  "embedder": "reading", "projection": "identity"},
 }
 CONDITIONS = ("text", "label")
@@ -302,8 +303,8 @@ def train(train_split: Any, val_split: Any, *, out_dir: str | Path, backbone: st
         ``embedder``, ``projection``, ``condition``, ``derived`` and ``missing_layers`` left
         at None (or at the paper's defaults "minilm" and "gaussian" with d = 128) take the
         environment's
-        :data:`ENV_DEFAULTS` (the building model: label, reading, identity, clearance 8 px,
-        zeros), else the paper's settings.
+        :data:`ENV_DEFAULTS` (the building model: label, reading, identity, no derived
+        channel, zeros), else the paper's settings.
 
     Raises:
         DatasetError: malformed splits or splits that disagree on layers.
