@@ -498,3 +498,33 @@ def test_willow_courtyard_corridors_each_have_a_detour(corridor: str) -> None:
     beyond = [set(w[w > 0].tolist()) for w in windows]
     assert beyond[0] and beyond[1], f"{corridor}: no free cells just beyond an end"
     assert beyond[0] & beyond[1], f"{corridor}: its two ends are not connected around it"
+
+
+@settings(max_examples=60)
+@given(st.integers(3, 10), st.integers(0, 2**31))
+def test_polygon_masks_equal_matplotlibs_point_test(n: int, seed: int) -> None:
+    """Off the outline the scanline rasteriser gives the cells matplotlib's
+    Path.contains_points gives."""
+    from matplotlib.path import Path as MplPath
+
+    from igprm.regions.geometry import _ring_mask
+
+    rng = np.random.default_rng(seed)
+    ang = np.sort(rng.uniform(0, 2 * np.pi, n))
+    ring = np.c_[22.1 + rng.uniform(2, 20, n) * np.cos(ang), 22.3 + rng.uniform(2, 20, n) * np.sin(ang)]
+    gx, gy = np.meshgrid(np.arange(45) + 0.5, np.arange(45) + 0.5)
+    want = MplPath(ring).contains_points(np.c_[gx.ravel(), gy.ravel()]).reshape(45, 45)
+    assert np.array_equal(_ring_mask(ring, slice(0, 45), slice(0, 45)), want)
+
+
+@pytest.mark.parametrize("clockwise", [False, True])
+def test_centres_on_the_outline_fall_inside_on_the_right_and_bottom_edges(clockwise: bool) -> None:
+    """A rectangle whose sides run through cell centres takes the half-open box
+    (x0, x1] x (y0, y1] in pixels, whatever the vertex order."""
+    from igprm.regions.geometry import _ring_mask
+
+    ring = np.array([[2.5, 2.5], [5.5, 2.5], [5.5, 5.5], [2.5, 5.5]])
+    got = _ring_mask(ring[::-1] if clockwise else ring, slice(0, 8), slice(0, 8))
+    want = np.zeros((8, 8), dtype=bool)
+    want[3:6, 3:6] = True  # centres 3.5, 4.5, 5.5 on both axes
+    assert np.array_equal(got, want)

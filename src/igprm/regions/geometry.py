@@ -168,15 +168,31 @@ def points_in_ring(ring: Ring, points: np.ndarray) -> np.ndarray:
     return (np.count_nonzero(crosses, axis=1) % 2) == 1
 
 
-def _ring_mask(ring_px: Ring, rows: slice, cols: slice) -> np.ndarray:
-    """bool mask of the cell centres of the window (rows, cols) inside a pixel ring."""
-    from matplotlib.path import Path as MplPath
+#: Scanlines run this far (px) above the cell centres, so that a centre lying exactly on a
+#: horizontal edge falls on a fixed side.
+_SCAN_OFFSET = 1e-9
 
-    ys = np.arange(rows.start, rows.stop) + 0.5
+
+def _ring_mask(ring_px: Ring, rows: slice, cols: slice) -> np.ndarray:
+    """bool mask of the cell centres of the window (rows, cols) inside a pixel ring, by
+    scanlines (even-odd rule): each row's edge crossings, sorted, counted strictly left of
+    every centre. Off the outline this equals matplotlib's ``Path.contains_points``
+    (tested); a centre exactly on the outline is inside on the region's right and bottom
+    edges (larger pixel x / y) and outside on its left and top ones, whatever the vertex
+    order. numpy only, so no matplotlib import."""
+    ys = np.arange(rows.start, rows.stop) + 0.5 - _SCAN_OFFSET
     xs = np.arange(cols.start, cols.stop) + 0.5
-    gx, gy = np.meshgrid(xs, ys)
-    inside = MplPath(ring_px).contains_points(np.column_stack([gx.ravel(), gy.ravel()]))
-    return inside.reshape(gx.shape)
+    x0, y0 = ring_px[:, 0], ring_px[:, 1]
+    x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
+    py = ys[:, None]
+    straddle = (y0[None, :] > py) != (y1[None, :] > py)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cross = x0[None, :] + (py - y0[None, :]) * ((x1 - x0) / (y1 - y0))[None, :]
+    cross = np.sort(np.where(straddle, cross, np.inf), axis=1)
+    out = np.zeros((len(ys), len(xs)), dtype=bool)
+    for r in np.flatnonzero(straddle.any(axis=1)):
+        out[r] = np.searchsorted(cross[r], xs, side="left") % 2 == 1
+    return out
 
 
 def parts_mask(parts: Sequence[Part], grid: Grid) -> np.ndarray:
