@@ -99,3 +99,13 @@ def test_far_pairs_and_steps_are_valid_and_seeded():
     steps = synthetic_steps(g, clear, np.random.default_rng(2))
     assert steps.any() and not (steps[occ] > 0).any()
     assert set(np.unique(steps).tolist()) <= {0.0, 0.5, 1.0}
+
+
+@pytest.mark.slow
+def test_bundled_building_model_separates_wide_from_rapid_on_a_real_map():
+    from igprm.bench.effect import run_effect_benchmark
+
+    out = run_effect_benchmark(maps=("avz",), pairs=3, steps=False)
+    assert out["refusals"] == 0 and out["failures"] == 0 and out["comparisons"] == 27
+    assert out["clearance_held_frac"] >= 0.85 and out["rapid_not_longer_frac"] >= 0.85
+    assert out["readings"]["Keep to the wide corridors."]["passage"] == "wide"
