@@ -194,3 +194,18 @@ def test_cli_unknown_place_exits_1_naming_the_known_ones(tmp_path, fixture, caps
                  "--cost-source", "expert"])
     err = capsys.readouterr().err
     assert code == 1 and "server room" in err and "kitchen" in err
+
+
+def test_the_blocked_working_map_is_the_resampled_blocked_map():
+    from igprm.dropin.places import blocked_grid
+    from igprm.resample import choose_resampling, resample_grid
+
+    grid, masks = two_corridors()
+    fine = Grid(np.kron(grid.occupancy, np.ones((3, 3), dtype=bool)), RES / 3, grid.origin)
+    kitchen = np.kron(masks["kitchen"], np.ones((3, 3), dtype=bool))
+    regions = regions_from_masks({"kitchen": kitchen}, fine)
+    built = build_map_roadmap(fine, "avoid the kitchen", regions=regions, planner="astar", cost_source="expert",
+                              scale=RES)
+    rs = choose_resampling(fine.resolution, RES)
+    assert rs.down == 3
+    assert np.array_equal(built.working.occupancy, resample_grid(blocked_grid(fine, kitchen), rs).occupancy)

@@ -201,6 +201,16 @@ def _stand_in_model(folder: Path) -> tuple[str, str]:
     return str(path), f"random-init {DEFAULT_BACKBONE} (no bundled indoor weights)"
 
 
+#: The bundled region the regions timing avoids (igprm.regions.bundled_regions_path(MAP_NAME)).
+REGION = "kitchen"
+
+
+def _bundled_regions() -> Path | None:
+    from igprm.regions import bundled_regions_path
+
+    return bundled_regions_path(MAP_NAME)
+
+
 def _scaled_map(folder: Path, factor: float) -> Path:
     """The bundled map resized by ``factor`` (nearest neighbour) at the same m/px."""
     from PIL import Image
@@ -253,12 +263,13 @@ def _env(threads: int | None) -> dict[str, str]:
     return env
 
 
-def fresh_command_seconds(spec: dict[str, Any], runs: int, timeout: float, threads: int | None = None
-                          ) -> list[float]:
+def fresh_command_seconds(spec: dict[str, Any], runs: int, timeout: float, threads: int | None = None,
+                          extra: Sequence[str] = ()) -> list[float]:
     """Wall seconds of ``runs`` fresh ``igprm plan`` processes on ``spec``'s map (after one
-    discarded warm-up), writing the path YAML and the Nav2 mask."""
+    discarded warm-up), writing the path YAML and the Nav2 mask; ``extra`` arguments are
+    appended (``--regions FILE``)."""
     out = Path(spec["out"])
-    argv = [sys.executable, "-c", _COMMAND, "plan", "--map", spec["map"],
+    argv = [sys.executable, "-c", _COMMAND, "plan", "--map", spec["map"], *extra,
             "--start", ",".join(f"{v:.6f}" for v in spec["start"]),
             "--goal", ",".join(f"{v:.6f}" for v in spec["goal"]), "--instruction", spec["instruction"],
             "--model", spec["model"], "--out", str(out / "fresh.yaml"), "--nav2-mask", str(out / "fresh_mask.yaml")]
@@ -306,7 +317,11 @@ def run_bigmap_benchmark(*, scales: Sequence[float] = DEFAULT_SCALES, model: str
         raise ParameterError(f"scales must be numbers in [0.05, 8], got {scales}")
     with tempfile.TemporaryDirectory(prefix="igprm-bigmap-") as tmp:
         folder = Path(tmp)
-        if model is None and "indoor" in CostModel.available_pretrained():
+        from igprm.model.resolve import DEFAULT_MAP_MODEL
+
+        if model is None and DEFAULT_MAP_MODEL in CostModel.available_pretrained():
+            model, described = DEFAULT_MAP_MODEL, f"bundled {DEFAULT_MAP_MODEL} weights (the map-file default)"
+        elif model is None and "indoor" in CostModel.available_pretrained():
             model, described = "indoor", "bundled indoor weights"
         elif model is None:
             model, described = _stand_in_model(folder)
@@ -314,6 +329,7 @@ def run_bigmap_benchmark(*, scales: Sequence[float] = DEFAULT_SCALES, model: str
             described = str(model)
         rows = []
         fresh: list[float] = []
+        fresh_regions: list[float] = []
         warmed = False
         for factor in tqdm(scales, desc="bigmap scales", unit="scale", disable=not progress):
             path = _scaled_map(folder, factor)
@@ -330,6 +346,11 @@ def run_bigmap_benchmark(*, scales: Sequence[float] = DEFAULT_SCALES, model: str
             rows.append(row)
             if factor == 1.0 and fresh_runs:
                 fresh = fresh_command_seconds(spec, fresh_runs, timeout, threads)
+                regions_file = _bundled_regions()
+                if regions_file is not None:  # the same plan, its sentence naming a place to avoid
+                    placed = {**spec, "instruction": f"{instruction}, and stay out of the {REGION}"}
+                    fresh_regions = fresh_command_seconds(placed, fresh_runs, timeout, threads,
+                                                          ("--regions", str(regions_file)))
             logger.info("scale %g: %s", factor, row)
     ref = next((r for r in rows if r["scale"] == 1.0), rows[0])
     slope = None
@@ -339,6 +360,10 @@ def run_bigmap_benchmark(*, scales: Sequence[float] = DEFAULT_SCALES, model: str
     return {
         "e2e_s": ref["e2e_s"], "warm_s": ref["warm_s"], "peak_mb": ref["peak_mb"],
         "fresh_command_s": float(np.median(fresh)) if fresh else None, "fresh_command_runs_s": fresh,
+        "fresh_regions_command_s": float(np.median(fresh_regions)) if fresh_regions else None,
+        "fresh_regions_command_runs_s": fresh_regions,
+        "regions_overhead": (float(np.median(fresh_regions)) / float(np.median(fresh)) - 1.0
+                             if fresh and fresh_regions else None),
         "torch_imported": ref["torch_imported"], "map": MAP_NAME,
         "map_px": [ref["width"], ref["height"]], "success": all(r["success"] for r in rows),
         "scales": rows, "warm_s_area_slope": slope, "model": described,
@@ -353,7 +378,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("bigmap", help="end-to-end time and peak memory on the 1165x945 Willow map")
     p.add_argument("--scales", default=",".join(f"{s:g}" for s in DEFAULT_SCALES),
                    help="comma-separated linear map scales (default 0.5,1,2,3,4)")
-    p.add_argument("--model", help="bundled model name or .pt checkpoint (default: indoor, else a stand-in)")
+    p.add_argument("--model", help="bundled model name or .pt checkpoint (default: the map-file model, "
+                                   "else indoor, else a stand-in)")
     p.add_argument("--instruction", default=INSTRUCTION, help="the sentence to plan with")
     p.add_argument("--threads", type=int, help="OMP_NUM_THREADS for the measured processes (default: unset)")
     p.add_argument("--fresh-runs", type=int, default=DEFAULT_FRESH_RUNS,
@@ -390,6 +416,9 @@ def run(args: argparse.Namespace) -> int:
         runs = ", ".join(f"{v:.2f}" for v in report["fresh_command_runs_s"])
         print(f"fresh 'igprm plan' command at scale 1: {report['fresh_command_s']:.2f} s (median of {runs}); "
               f"torch imported: {report['torch_imported']}")
+    if report["fresh_regions_command_s"] is not None:
+        print(f"the same with --regions and '... stay out of the {REGION}': {report['fresh_regions_command_s']:.2f} s "
+              f"({100 * report['regions_overhead']:+.0f} %)")
     rp = report["replan"]
     if rp is not None:
         refined = f", {rp['query_refined_ms']:.1f} ms with refinement" if rp["query_refined_ms"] is not None else ""

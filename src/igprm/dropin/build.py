@@ -195,7 +195,9 @@ def prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, model
         if work_cost is not None:
             work_cost = np.maximum(work_cost, avoid_w)  # composed cost: 1 in avoided regions
         plan_grid = blocked_grid(grid, avoid)
-        plan_working = resample_grid(plan_grid, rs)
+        # the working map of the blocked map: the any-cell rule of resample_grid is the block max
+        plan_working = Grid(working.occupancy | (avoid_w > 0), working.resolution, working.origin,
+                            layers=dict(working.layers))
     timings["places_ms"] = (time.perf_counter() - t) * 1e3
 
     t = time.perf_counter()
