@@ -20,7 +20,7 @@ _LAZY = {
     "register_backbone": "igprm.model.backbones",
     "CostModel": "igprm.model.costmodel",
     "CostNet": "igprm.model.network",
-    "map_channels": "igprm.model.network",
+    "map_channels": "igprm.model.channels",
     "TrainResult": "igprm.model.train",
     "train": "igprm.model.train",
     "export_onnx": "igprm.model.export",

@@ -1,8 +1,9 @@
 """The one place that turns a map into the cost network's map channels.
 
 Channels, in order: occupancy (float 0/1, 1 = obstacle), then each layer the model reads
-(``layer_names``). Training (:func:`igprm.model.network.map_channels` on dataset arrays),
-:meth:`igprm.CostModel.predict` and the ONNX runtime all take their input from here.
+(``layer_names``). :func:`map_channels` stacks them; training (on dataset arrays) and
+:func:`grid_channels` (a :class:`~igprm.grid.Grid`, for :meth:`igprm.CostModel.predict`
+with either runtime, torch or ONNX) both build their input with it.
 Channels derived from occupancy (the building model's clearance) are computed inside the
 network (:mod:`igprm.model.network`), so they need nothing from the caller.
 
@@ -21,6 +22,25 @@ from igprm.errors import ModelError
 from igprm.grid import Grid
 
 MISSING_POLICIES = ("error", "zeros")
+
+
+def map_channels(occupancy: np.ndarray, layers: np.ndarray | None = None) -> np.ndarray:
+    """Stack occupancy and extra layers into network map channels.
+
+    Args:
+        occupancy: bool or 0/1 array (..., H, W), True = obstacle.
+        layers: float array (..., C, H, W) with the same leading shape, or None (C = 0).
+
+    Returns:
+        float32 array (..., 1 + C, H, W).
+    """
+    occ = np.asarray(occupancy).astype(np.float32)[..., None, :, :]
+    if layers is None:
+        return np.ascontiguousarray(occ)
+    extra = np.asarray(layers, dtype=np.float32)
+    if extra.shape[:-3] != occ.shape[:-3] or extra.shape[-2:] != occ.shape[-2:]:
+        raise ModelError(f"layers of shape {extra.shape} do not fit occupancy of shape {np.shape(occupancy)}")
+    return np.ascontiguousarray(np.concatenate([occ, extra], axis=-3))
 
 
 def grid_channels(grid: Grid | np.ndarray, layer_names: Sequence[str], *, missing: str = "error"
@@ -47,13 +67,12 @@ def grid_channels(grid: Grid | np.ndarray, layer_names: Sequence[str], *, missin
         raise ModelError(f"the model expects map layers {list(names)} ({len(names)}), "
                          f"the grid has {list(given)} ({len(given)})")
     absent = tuple(n for n in names if n not in grid.layers)
-    out = np.zeros((1 + len(names), *grid.shape), dtype=np.float32)
-    out[0] = grid.occupancy
+    layers = np.zeros((len(names), *grid.shape), dtype=np.float32)
     for i, name in enumerate(names):
         if name in grid.layers:
             layer: Any = np.asarray(grid.layers[name], dtype=np.float32)
             if layer.shape != grid.shape or not np.isfinite(layer).all():
                 raise ModelError(f"layer {name!r} must be a finite (H, W) = {grid.shape} array, "
                                  f"got shape {layer.shape}")
-            out[1 + i] = layer
-    return out, absent
+            layers[i] = layer
+    return map_channels(grid.occupancy, layers if names else None), absent

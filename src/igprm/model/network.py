@@ -30,25 +30,7 @@ from torch.nn import functional as F
 
 from igprm.errors import ModelError
 from igprm.model.backbones import create_backbone
-
-
-def map_channels(occupancy: np.ndarray, layers: np.ndarray | None = None) -> np.ndarray:
-    """Stack occupancy and extra layers into network map channels.
-
-    Args:
-        occupancy: bool or 0/1 array (..., H, W), True = obstacle.
-        layers: float array (..., C, H, W) with the same leading shape, or None (C = 0).
-
-    Returns:
-        float32 array (..., 1 + C, H, W).
-    """
-    occ = np.asarray(occupancy).astype(np.float32)[..., None, :, :]
-    if layers is None:
-        return np.ascontiguousarray(occ)
-    extra = np.asarray(layers, dtype=np.float32)
-    if extra.shape[:-3] != occ.shape[:-3] or extra.shape[-2:] != occ.shape[-2:]:
-        raise ModelError(f"layers of shape {extra.shape} do not fit occupancy of shape {np.shape(occupancy)}")
-    return np.ascontiguousarray(np.concatenate([occ, extra], axis=-3))
+from igprm.model.channels import map_channels  # noqa: F401  (kept importable from here)
 
 
 def clearance_channel(occupancy: torch.Tensor, steps: int) -> torch.Tensor:

@@ -39,7 +39,8 @@ from igprm.errors import DatasetError, ModelError, ParameterError
 from igprm.model.backbones import DEFAULT_BACKBONE
 from igprm.model.checkpoint import make_checkpoint, read_checkpoint, save_checkpoint
 from igprm.model.costmodel import resolve_device
-from igprm.model.network import CostNet, map_channels
+from igprm.model.channels import map_channels
+from igprm.model.network import CostNet
 
 logger = logging.getLogger(__name__)
 
