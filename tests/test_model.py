@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from igprm import Grid, InstructionError, MapError, ModelError
 from igprm.embed import Projection
 from igprm.model import CostModel, CostNet, available_backbones, create_backbone
+from igprm.model.channels import grid_channels
 from igprm.model.backbones import DEFAULT_BACKBONE
 from igprm.model.checkpoint import make_checkpoint, read_checkpoint, save_checkpoint
 
@@ -228,19 +229,23 @@ def test_newer_format_version_is_refused(tmp_path):
 
 
 # ---------------------------------------------------------------- CostModel inputs
-def test_wrong_layer_count_names_expected_and_given_layers(tmp_path):
+def test_missing_layers_read_as_zeros_and_extra_layers_are_ignored(tmp_path):
+    """One rule for every model: a map without the model's layer (a floor plan has no
+    steps) reads it as zeros, layers the model does not read (``unknown``) are ignored."""
     path, _ = _save(tmp_path, _net("unet16", layers=("step_height",)), FakeEmbedder(), env="indoor")
     model = CostModel.load(path, embedder=FakeEmbedder())
     occ = _occupancy(16, 16)
-    with pytest.raises(ModelError, match=r"expects map layers \['step_height'\] \(1\), the grid has \[\] \(0\)"):
-        model.predict(occ, "go")
-    grid = Grid(occ, layers={"step_height": np.zeros((16, 16), np.float32)})
-    assert model.predict(grid, "go").shape == (16, 16)
+    flat_floor = Grid(occ, layers={"step_height": np.zeros((16, 16), np.float32)})
+    assert np.array_equal(model.predict(occ, "go"), model.predict(flat_floor, "go"))
+    with_unknown = Grid(occ, layers={"unknown": np.ones((16, 16), np.float32)})
+    assert np.array_equal(model.predict(with_unknown, "go"), model.predict(flat_floor, "go"))
+    assert model.map_channels(with_unknown)[1] == ("step_height",)
 
     flat_path, _ = _save(tmp_path, _net("unet16"), FakeEmbedder(), name="flat.pt")
     flat = CostModel.load(flat_path, embedder=FakeEmbedder())
+    assert np.array_equal(flat.predict(flat_floor, "go"), flat.predict(occ, "go"))
     with pytest.raises(ModelError, match=r"expects map layers \[\] \(0\).*\['step_height'\] \(1\)"):
-        flat.predict(grid, "go")
+        grid_channels(flat_floor, (), missing="error")
 
 
 def test_bad_instructions_raise_instruction_error(tmp_path):

@@ -449,9 +449,9 @@ def test_costmodel_interpret_reads_the_models_own_embedding(bow_registered: None
     from igprm.model.costmodel import CostModel
 
     monkeypatch.setattr(api, "_READERS", {})
-    fake = SimpleNamespace(embedder=BagOfWords(), env="synthetic")
+    fake = SimpleNamespace(embedder=BagOfWords(), env="synthetic", data={})
     got = CostModel.interpret(fake, "  take the wide gap ")  # type: ignore[arg-type]
     assert got.text == "take the wide gap" and got.embedder == "test-bow"
     assert got.to_dict() == Reader.fit("synthetic", BagOfWords()).read(["take the wide gap"])[0].to_dict()
     with pytest.raises(ModelError, match="records no environment"):
-        CostModel.interpret(SimpleNamespace(embedder=BagOfWords(), env=None), "go")  # type: ignore[arg-type]
+        CostModel.interpret(SimpleNamespace(embedder=BagOfWords(), env=None, data={}), "go")  # type: ignore[arg-type]

@@ -280,18 +280,17 @@ def check_tiling(tile: Any, margin: Any) -> tuple[int, int]:
 
 
 def map_input(model: Any, grid: Grid) -> np.ndarray:
-    """float32 (1 + C, H, W) network map channels of ``grid`` for ``model``: occupancy, then
-    each layer the model reads; a layer the map lacks is zeros (e.g. no steps), layers the
-    model does not read are ignored."""
-    names = tuple(getattr(model, "layer_names", ()))
-    missing = [n for n in names if n not in grid.layers]
+    """float32 (1 + C, H, W) network map channels of ``grid`` for ``model``: the model's own
+    rule (:meth:`igprm.CostModel.map_channels`), else :func:`igprm.model.channels.grid_channels`
+    with missing layers as zeros; a layer the map lacks is logged."""
+    if hasattr(model, "map_channels"):
+        out, missing = model.map_channels(grid)
+    else:
+        from igprm.model.channels import grid_channels
+
+        out, missing = grid_channels(grid, tuple(getattr(model, "layer_names", ())), missing="zeros")
     if missing:
         logger.info("map has no layer(s) %s; the model reads them as 0", ", ".join(missing))
-    out = np.zeros((1 + len(names), *grid.shape), dtype=np.float32)
-    out[0] = grid.occupancy
-    for i, name in enumerate(names):
-        if name in grid.layers:
-            out[1 + i] = grid.layers[name]
     return out
 
 

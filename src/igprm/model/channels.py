@@ -7,9 +7,11 @@ with either runtime, torch or ONNX) both build their input with it.
 Channels derived from occupancy (the building model's clearance) are computed inside the
 network (:mod:`igprm.model.network`), so they need nothing from the caller.
 
-Missing layers: ``missing="error"`` (the paper's models: the grid must carry exactly the
-model's layers) or ``"zeros"`` (the building model: a floor plan without ``step_height``
-reads as flat floor; the missing names are returned so callers can report them).
+Missing layers, one rule for every model: ``missing="zeros"`` (the default of every
+model: a floor plan without ``step_height`` reads as flat floor, layers the model does not
+read, such as ``unknown``, are ignored; the missing names are returned so callers can
+report them). ``"error"`` (the grid must carry exactly the model's layers) is there for a
+checkpoint that records it.
 """
 
 from __future__ import annotations
@@ -43,7 +45,7 @@ def map_channels(occupancy: np.ndarray, layers: np.ndarray | None = None) -> np.
     return np.ascontiguousarray(np.concatenate([occ, extra], axis=-3))
 
 
-def grid_channels(grid: Grid | np.ndarray, layer_names: Sequence[str], *, missing: str = "error"
+def grid_channels(grid: Grid | np.ndarray, layer_names: Sequence[str], *, missing: str = "zeros"
                   ) -> tuple[np.ndarray, tuple[str, ...]]:
     """float32 (1 + C, H, W) map channels of ``grid`` and the layer names it lacked.
 

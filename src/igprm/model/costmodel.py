@@ -325,9 +325,11 @@ class CostModel:
     # ------------------------------------------------------------------ prediction
     @property
     def missing_layers(self) -> str:
-        """How a grid without one of the model's layers is read: "error" (the paper's
-        models) or "zeros" (the building model; see :mod:`igprm.model.channels`)."""
-        return str(self.data.get("missing_layers", "error"))
+        """How a grid without one of the model's layers is read: "zeros" for every model
+        (a floor plan without ``step_height`` reads as flat floor, extra layers such as
+        ``unknown`` are ignored; :mod:`igprm.model.channels`), the rule the drop-in planner
+        plans by, unless a checkpoint records "error"."""
+        return str(self.data.get("missing_layers", "zeros"))
 
     def map_channels(self, grid: Grid | np.ndarray) -> tuple[np.ndarray, tuple[str, ...]]:
         """float32 (1 + C, H, W) network map channels of ``grid`` and the model layers the

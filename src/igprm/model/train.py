@@ -320,7 +320,7 @@ def train(train_split: Any, val_split: Any, *, out_dir: str | Path, backbone: st
         projection = implied.get("projection", "gaussian")
     condition = condition or implied.get("condition", "text")
     derived = dict(implied.get("derived", {}) if derived is None else derived)
-    missing_layers = missing_layers or implied.get("missing_layers", "error")
+    missing_layers = missing_layers or implied.get("missing_layers", "zeros")
     if condition not in CONDITIONS:
         raise ParameterError(f"condition must be one of {', '.join(CONDITIONS)}, got {condition!r}")
     if missing_layers not in ("error", "zeros"):
