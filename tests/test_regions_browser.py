@@ -14,47 +14,25 @@ from typing import Any, Iterator
 
 import pytest
 
-from fakes import TEST_TIMEOUT_S
+from browsing import BROWSER_MARKS, chromium, page_on_map, served_app
 
-CHROMIUM = Path("/usr/bin/chromium")
 DOCS_SHOT = Path(__file__).resolve().parents[1] / "docs" / "figures" / "regions_web.png"
 MAP_ID = "willow-full"
 
-pytestmark = [
-    pytest.mark.browser,
-    pytest.mark.skipif(not CHROMIUM.exists(), reason="headless Chromium not installed at /usr/bin/chromium "
-                                                     "(apt-get install chromium)"),
-]
+pytestmark = BROWSER_MARKS
 
 
 @pytest.fixture(scope="module")
 def server_url() -> Iterator[str]:
-    from igprm.serve import Settings, create_app
-    from igprm.serve.background import serving
-
-    with serving(create_app(Settings(timeout_s=TEST_TIMEOUT_S))) as url:
+    with served_app() as url:
         yield url
 
 
 @pytest.fixture()
 def page(server_url: str) -> Iterator[Any]:
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=str(CHROMIUM), headless=True,
-                                     args=["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"])
-        context = browser.new_context(viewport={"width": 1400, "height": 1000})
-        pg = context.new_page()
-        errors: list[str] = []
-        pg.on("pageerror", lambda exc: errors.append(str(exc)))
-        pg.goto(server_url + "/")
-        pg.wait_for_selector("body[data-state=ready]", timeout=60_000)
-        pg.select_option("#map-select", MAP_ID)
-        pg.wait_for_function(f"window.igprm.state.map && window.igprm.state.map.id === '{MAP_ID}' "
-                             "&& document.body.dataset.state === 'ready'", timeout=60_000)
+    with chromium() as browser, page_on_map(browser, server_url, MAP_ID) as (pg, errors):
         yield pg
-        browser.close()
-        assert not errors, f"JavaScript errors on the page: {errors}"
+    assert not errors, f"JavaScript errors on the page: {errors}"
 
 
 def test_regions_drawn_named_and_inserted(page: Any, tmp_path: Path) -> None:

@@ -324,6 +324,26 @@ def nav2_costs(values: Any, consumer: str = "filter", *, lethal_cost_threshold: 
     return out.astype(np.uint8)
 
 
+def _write_mask(out: Path, pixels: np.ndarray, grid: Grid) -> Path:
+    """Write a mask image (uint8 (H, W) pixels, beside ``out`` as PGM) and its map_server
+    YAML ``out`` (mode scale, the mask thresholds, every key Nav2 requires); returns the
+    image path."""
+    image_path = out.with_suffix(".pgm")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    Image.fromarray(pixels).save(image_path, format="PPM")
+    meta = {
+        "image": image_path.name,
+        "mode": "scale",
+        "resolution": float(grid.resolution),
+        "origin": [float(v) for v in grid.origin],
+        "negate": 0,
+        "occupied_thresh": MASK_OCCUPIED_THRESH,
+        "free_thresh": MASK_FREE_THRESH,
+    }
+    out.write_text(yaml.safe_dump(meta, sort_keys=False, default_flow_style=None), encoding="utf-8")
+    return image_path
+
+
 def write_nav2_mask(cost: Any, grid: Grid, yaml_path: PathLike) -> Path:
     """Write a cost map as a Nav2 filter mask: ``yaml_path`` and a binary PGM beside it.
 
@@ -348,20 +368,7 @@ def write_nav2_mask(cost: Any, grid: Grid, yaml_path: PathLike) -> Path:
     out = Path(yaml_path)
     if out.suffix.lower() not in (".yaml", ".yml"):
         raise ParameterError(f"yaml_path must end in .yaml or .yml, got {out}")
-    pixels = cost_to_nav2_mask(c, grid.occupancy)
-    image_path = out.with_suffix(".pgm")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    Image.fromarray(pixels).save(image_path, format="PPM")
-    meta = {
-        "image": image_path.name,
-        "mode": "scale",
-        "resolution": float(grid.resolution),
-        "origin": [float(v) for v in grid.origin],
-        "negate": 0,
-        "occupied_thresh": MASK_OCCUPIED_THRESH,
-        "free_thresh": MASK_FREE_THRESH,
-    }
-    out.write_text(yaml.safe_dump(meta, sort_keys=False, default_flow_style=None), encoding="utf-8")
+    image_path = _write_mask(out, cost_to_nav2_mask(c, grid.occupancy), grid)
     logger.info("wrote Nav2 cost mask %s + %s (%dx%d)", out, image_path.name, grid.width, grid.height)
     return out
 
@@ -431,20 +438,7 @@ def write_keepout_mask(yaml_path: PathLike, grid: Grid, regions: Any,
             logger.warning("keepout mask %s: regions %s touch and form one zone %r", out, ", ".join(inside),
                            table[number])
     values = np.where(union, 100, 0).astype(np.uint8)
-    pixels = mask_values_to_pixels(values)
-    image_path = out.with_suffix(".pgm")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    Image.fromarray(pixels).save(image_path, format="PPM")
-    meta = {
-        "image": image_path.name,
-        "mode": "scale",
-        "resolution": float(grid.resolution),
-        "origin": [float(v) for v in grid.origin],
-        "negate": 0,
-        "occupied_thresh": MASK_OCCUPIED_THRESH,
-        "free_thresh": MASK_FREE_THRESH,
-    }
-    out.write_text(yaml.safe_dump(meta, sort_keys=False, default_flow_style=None), encoding="utf-8")
+    image_path = _write_mask(out, mask_values_to_pixels(values), grid)
     names_path = out.with_name(out.stem + NAMES_SUFFIX)
     names_path.write_text(yaml.safe_dump({"names": table}, sort_keys=False, allow_unicode=True), encoding="utf-8")
     logger.info("wrote Nav2 keepout mask %s + %s (%d zone(s): %s)", out, image_path.name, count,

@@ -239,7 +239,7 @@ def generate_instance(env: str, intent: str, seed: int, *, instruction: str = ""
                       tags: dict[str, Any] | None = None, plans: bool = True) -> Instance:
     """A random instance of ``env`` under ``intent`` from ``seed``.
 
-    Building: ``maps`` is a sequence of :class:`igprm.envs.building.BuildingMap` (None or
+    Building: ``maps`` is a sequence of :class:`igprm.envs.indoor.SourceMap` (resized to 0.1 m/px by :func:`igprm.envs.building.load_building_maps`) (None or
     empty: floor plans only) and ``plans`` whether procedural floor plans may be drawn.
 
     Draws scene seeds ``child_seed(seed, 0, i)``; a scene whose ground-truth path is not

@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import hashlib
 import logging
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
@@ -41,6 +40,7 @@ import numpy as np
 from PIL import Image
 from scipy import ndimage
 
+from igprm.envs.indoor import SourceMap
 from igprm.errors import DatasetError, IgprmError, MapError
 from igprm.reading.fields import FIELDS, all_reading_keys, check_field, parse_reading_key
 
@@ -237,31 +237,6 @@ def needs_step_layer(fields: Any) -> bool:
 
 
 # ----------------------------------------------------------------------- sources
-@dataclass(frozen=True)
-class BuildingMap:
-    """A real building map resized to :data:`SCALE_M`.
-
-    Attributes: ``name`` (YAML stem), ``building`` (see
-    :func:`igprm.envs.indoor.building_of`), ``occupancy`` bool (H, W) at ``resolution``
-    m/px (True = obstacle; unknown counts as obstacle), ``source_shape``, ``sha256``
-    (YAML + image), ``path``.
-    """
-
-    name: str
-    building: str
-    occupancy: np.ndarray
-    source_shape: tuple[int, int]
-    resolution: float
-    sha256: str
-    path: str
-
-    def describe(self) -> dict[str, Any]:
-        """JSON-serialisable summary (for dataset manifests)."""
-        return {"name": self.name, "building": self.building, "sha256": self.sha256,
-                "source_shape": list(self.source_shape), "resized_shape": list(self.occupancy.shape),
-                "resolution_m_per_px": self.resolution, "free_fraction": float((~self.occupancy).mean())}
-
-
 def resize_to_scale(occupied: np.ndarray, unknown: np.ndarray | None, resolution: float,
                     scale: float = SCALE_M) -> np.ndarray:
     """bool (h, w) occupancy at ``scale`` m/px from masks at ``resolution`` m/px, by the
@@ -283,7 +258,7 @@ def resize_to_scale(occupied: np.ndarray, unknown: np.ndarray | None, resolution
 
 
 def load_building_maps(folder: str | Path | None = None, *, exclude: Sequence[str] | None = None,
-                       scale: float = SCALE_M) -> list[BuildingMap]:
+                       scale: float = SCALE_M) -> list[SourceMap]:
     """Every map_server YAML of ``folder`` (default: the bundled maps minus
     :data:`igprm.envs.indoor.DEFAULT_EXCLUDE`) at ``scale`` m/px. Unreadable maps and maps
     smaller than a crop are skipped with a warning; none left raises :class:`DatasetError`."""
@@ -316,7 +291,7 @@ def load_building_maps(folder: str | Path | None = None, *, exclude: Sequence[st
         from igprm.mapio import read_map_yaml
 
         digest.update(Path(read_map_yaml(path).image).read_bytes())
-        out.append(BuildingMap(name, building_of(name), occ, grid.shape, float(scale), digest.hexdigest(),
+        out.append(SourceMap(name, building_of(name), occ, grid.shape, float(scale), digest.hexdigest(),
                                str(path)))
     if not out:
         raise DatasetError(f"no usable building map in {folder or 'the bundled maps'}")
@@ -366,7 +341,7 @@ def pick_start_goal(walkable: np.ndarray, rng: np.random.Generator, min_sep_px: 
     return None
 
 
-def generate_scene(key: str, seed: int, maps: Sequence[BuildingMap] | None, *,
+def generate_scene(key: str, seed: int, maps: Sequence[SourceMap] | None, *,
                    plans: bool = True) -> Any:
     """A random building :class:`igprm.envs.base.Scene` for reading ``key``.
 

@@ -14,6 +14,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from igprm.errors import ParameterError
+from igprm.experiments.figures import save_figure
 
 logger = logging.getLogger(__name__)
 
@@ -46,7 +47,7 @@ def expert_figure(out: str | Path, *, plan_seed: int = 3, map_name: str = "willo
             cost = building_cost(o, SCALE_M, key, {"step_height": h})
             shown = np.maximum(cost, 0.35 * (h > 0) * (cost < 1))  # steps a reading ignores, faint
             panels.append({"occupancy": o, "cost": shown, "title": f"{label}: {key}"})
-    return _save(figure_plans(panels, ncols=len(keys)), out)
+    return save_figure(figure_plans(panels, ncols=len(keys)), out)
 
 
 def learned_figure(split: Any, model: Any, out: str | Path, *, indices: Sequence[int] = (0, 1, 2, 3, 4, 5)) -> Path:
@@ -63,7 +64,7 @@ def learned_figure(split: Any, model: Any, out: str | Path, *, indices: Sequence
                "goal": split.goal[i], "title": f"expert: {split.intent[i]}"} for i in idx]
     panels += [{"occupancy": split.occupancy[i], "cost": c, "start": split.start[i], "goal": split.goal[i],
                 "title": f"learned: {split.instruction[i][:28]}"} for i, c in zip(idx, learned)]
-    return _save(figure_plans(panels, ncols=len(idx)), out)
+    return save_figure(figure_plans(panels, ncols=len(idx)), out)
 
 
 def effect_figure(out: str | Path, *, map_name: str = "willow-full", model: Any = "building",
@@ -94,12 +95,4 @@ def effect_figure(out: str | Path, *, map_name: str = "willow-full", model: Any 
                        "path": paths[t].path_pixels,
                        "extra_paths": {f"{'rapid' if t == wide else 'wide'}: {other}": paths[other].path_pixels},
                        "title": f"{'wide' if t == wide else 'rapid'}: its cost, its path solid"})
-    return _save(figure_plans(panels, ncols=2, dpi=110), out)
-
-
-def _save(fig: Any, out: str | Path) -> Path:
-    target = Path(out)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(target)
-    logger.info("saved figure to %s", target)
-    return target
+    return save_figure(figure_plans(panels, ncols=2, dpi=110), out)

@@ -34,7 +34,8 @@ def _figure(ncols: int, width: float = 4.2, height: float = 3.3) -> Any:
     return fig, fig.subplots(1, ncols, squeeze=False)[0]
 
 
-def _save(fig: Any, out: str | Path) -> Path:
+def save_figure(fig: Any, out: str | Path) -> Path:
+    """Write ``fig`` to ``out`` (parent folders created); returns the path."""
     target = Path(out)
     target.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(target)
@@ -99,7 +100,7 @@ def nodes_figure(summary: Mapping[str, Any], out: str | Path, *, methods: Sequen
         ax.grid(alpha=0.3)
     axes[0].set_ylim(-0.02, 1.02)
     axes[0].legend(fontsize=7, loc="lower right")
-    return _save(fig, out)
+    return save_figure(fig, out)
 
 
 def ablation_figure(doc: Mapping[str, Any], out: str | Path, *, sets: Sequence[str] = ("seen", "unseen")) -> Path:
@@ -126,7 +127,7 @@ def ablation_figure(doc: Mapping[str, Any], out: str | Path, *, sets: Sequence[s
     axes[1].set_title(f"DTW at {nodes} nodes (lower is better)", fontsize=9)
     axes[0].set_ylim(-0.02, 1.02)
     axes[0].legend(fontsize=7, loc="lower right")
-    return _save(fig, out)
+    return save_figure(fig, out)
 
 
 def pick_instances(split: Any, per_intent: int = 1) -> list[int]:
