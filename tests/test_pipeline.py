@@ -180,7 +180,7 @@ def test_node_count_follows_free_area_within_bounds():
     assert node_count(10**9, 0.2) == MAX_NODES
     assert node_count(10_000) == 2000                       # the default: 0.2 per pixel
     assert node_count(10_000, resolution=0.25) == 2000      # 3.2 per m2: under the cap
-    assert node_count(100_000, resolution=0.1) == 5000      # capped at 5 per free m2
+    assert node_count(100_000, resolution=0.1) == 3200      # capped at 3.2 per free m2
     assert node_count(100_000, 0.2, resolution=0.1) == 20000  # a given density is used as it is
     with pytest.raises(ParameterError, match="density"):
         node_count(100, 0.0)

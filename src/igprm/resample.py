@@ -39,12 +39,13 @@ Roadmap size (:func:`node_count`)
     default density :data:`DEFAULT_NODE_DENSITY` = 0.2 node per free working pixel (the
     paper's 300-400 nodes on 64 x 64 crops about half free are 0.15-0.2; on the Willow
     Garage map it joins 97.5 % of random pairs of connected points, docs/dropin.md). At a
-    working scale of 0.25 m/px that is 3.2 nodes per free square metre. The default is
-    capped at :data:`MAX_NODES_PER_M2` = 5 nodes per free square metre, which binds at fine
-    working scales (the building model's 0.1 m/px: 0.05 per pixel); measured on the Willow
-    map with the building model, 20 pairs gave the same path cost at 0.05 and 0.2 nodes per
-    pixel (2.14 and 2.13, wide-passage sentence) with the roadmap built in 384 ms instead of
-    970 ms.
+    working scale of 0.25 m/px that is 3.2 nodes per free square metre, and the default is
+    capped there: at most :data:`MAX_NODES_PER_M2` = 3.2 nodes per free square metre, which
+    binds at finer working scales (the building model's 0.1 m/px: 0.032 per pixel).
+    Measured on the Willow map with the building model (20 pairs, wide-passage sentence):
+    path cost 2.21 at 0.03 nodes per pixel against 2.13 at 0.2, every pair found, roadmap
+    and prediction 345 ms instead of 970 ms; `igprm bench effect` gives the same fractions
+    (0.963 / 1.000) at 3.2 and at 20 nodes per square metre.
 """
 
 from __future__ import annotations
@@ -67,7 +68,7 @@ MAX_UP = 16
 #: Default roadmap density: nodes per free working pixel.
 DEFAULT_NODE_DENSITY = 0.2
 #: Most nodes per free square metre the default density gives (fine working scales).
-MAX_NODES_PER_M2 = 5.0
+MAX_NODES_PER_M2 = 3.2
 #: Fewest and most roadmap nodes the density rule gives.
 MIN_NODES, MAX_NODES = 300, 20000
 #: Largest window side (working px) predicted in one pass, and the context dropped per side.
@@ -232,7 +233,7 @@ def node_count(free_pixels: int, density: float | None = None, *, resolution: fl
 
     ``density`` None is the default rule: :data:`DEFAULT_NODE_DENSITY` per free working
     pixel, but at most :data:`MAX_NODES_PER_M2` per free square metre of a working map of
-    ``resolution`` m/px (at 0.1 m/px that is 0.05 per pixel; at 0.25 m/px and coarser the
+    ``resolution`` m/px (at 0.1 m/px that is 0.032 per pixel; at 0.25 m/px and coarser the
     cap does not bind). A given ``density`` is used as it is."""
     if density is None:
         density = DEFAULT_NODE_DENSITY

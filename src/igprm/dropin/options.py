@@ -31,7 +31,7 @@ class PlanOptions:
         scale: working pixel size in m/px; None: the model's training scale with an
             instruction, the map's own resolution with a cost map or none.
         density: nodes per free working pixel when ``nodes`` is None; None: the default rule
-            (:func:`igprm.resample.node_count`: 0.2 per pixel, at most 5 per free square metre).
+            (:func:`igprm.resample.node_count`: 0.2 per pixel, at most 3.2 per free square metre).
         k: neighbours per roadmap node.
         tile, margin: tiled prediction window and context (working px).
         force: plan even when the instruction is flagged ambiguous or looks unrelated.
