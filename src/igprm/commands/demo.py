@@ -1,6 +1,8 @@
 """``igprm demo``: the README's main job. Plans one bundled synthetic map and one indoor
-real-building crop under several instructions with the bundled weights, and writes one
-figure of them side by side (and a JSON summary next to it)."""
+real-building crop under several instructions with the paper's bundled weights, and the
+whole Willow Garage floor plan with the building model and its bundled named places
+through the drop-in planner; writes one figure of them side by side (and a JSON summary
+next to it)."""
 
 from __future__ import annotations
 
@@ -21,6 +23,14 @@ DEMO_CASES: tuple[tuple[str, int, tuple[str, ...]], ...] = (
 )
 
 
+#: The drop-in row: a bundled map file, start and goal (world metres), its sentences.
+DEMO_MAP = "willow-full"
+DEMO_START, DEMO_GOAL = (30.0, 9.6), (30.0, 21.0)
+DEMO_MAP_INSTRUCTIONS = ("We're late, take the shortest route.",
+                         "Keep to the wide corridors.",
+                         "Stay out of the west corridor.")
+
+
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("demo", help="plan bundled maps under several instructions; write a figure")
     p.add_argument("--out", default="out/demo.png", help="figure to write (default out/demo.png)")
@@ -32,13 +42,15 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from igprm.envs.base import generate_scene
     from igprm.grid import Grid
+    from igprm.model.anchored import condition
     from igprm.model.costmodel import CostModel
     from igprm.planning.roadmap import build_roadmap
     from igprm.viz import figure_plans
 
     panels, summary = [], []
     for env, scene_seed, instructions in DEMO_CASES:
-        model = CostModel.pretrained(env, runtime="auto")
+        base = CostModel.pretrained(env, runtime="auto")
+        model = condition(base, "reading")  # as the drop-in planner conditions the paper's models
         scene = generate_scene(env, scene_seed)
         # A generated crop is a sample of the training distribution: it is at the model's
         # working scale by construction.
@@ -47,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
             cost = model.predict(grid, text)
             roadmap = build_roadmap(grid.occupancy, cost, nodes=args.nodes, seed=args.seed)
             result = roadmap.query(scene.start, scene.goal)
-            understood = _understood(model, text)
+            understood = _understood(env, text)
             label = f" -> {understood['intent']}" if understood else ""
             panels.append(dict(occupancy=grid.occupancy, cost=cost, roadmap_points=roadmap.points,
                                roadmap_edges=roadmap.edges, path=result.path if result.success else None,
@@ -55,6 +67,7 @@ def run(args: argparse.Namespace) -> int:
             summary.append({"env": env, "instruction": text, "understood_as": understood,
                             "success": result.success, "length_px": result.length if result.success else None,
                             "timings": result.timings})
+    panels += _map_row(args.seed, summary)
     out = Path(args.out)
     figure_plans(panels, ncols=3, out=out)
     write_json(out.with_suffix(".json"), summary)
@@ -67,13 +80,37 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _understood(model, text: str) -> dict | None:
-    """The model's "understood as" readout, when the model offers one."""
-    interpret = getattr(model, "interpret", None)
-    if interpret is None:
-        return None
-    reading = interpret(text)
-    return reading.to_dict() if hasattr(reading, "to_dict") else dict(reading)
+def _map_row(seed: int, summary: list[dict]) -> list[dict]:
+    """Panels of the drop-in row (the building model on a whole floor plan, with places)."""
+    from igprm.dropin import plan_on_map
+    from igprm.dropin.outputs import plan_panel
+    from igprm.mapio import bundled_map_path
+    from igprm.regions import bundled_regions_path
+
+    panels = []
+    for text in DEMO_MAP_INSTRUCTIONS:
+        result = plan_on_map(bundled_map_path(DEMO_MAP), DEMO_START, DEMO_GOAL, text,
+                             regions=bundled_regions_path(DEMO_MAP), seed=seed)
+        reading = result.interpretation["reading"]
+        said = ", ".join(f"{k} {reading[k]}" for k in ("passage", "pace", "robot") if reading[k])
+        said = ", ".join(x for x in (said, *(f"avoid {p}" for p in reading["avoid"])) if x) or "nothing"
+        length = f"{result.length_m:.1f} m" if result.success else "no path"
+        panels.append(plan_panel(result, _wrap(f'"{text}" -> {said}; {length}'), roadmap=False))
+        summary.append({"env": f"{DEMO_MAP} (building model)", "instruction": text, "understood_as": reading,
+                        "success": result.success, "length_px": result.length_m / result.grid.resolution
+                        if result.success else None, "length_m": result.length_m if result.success else None,
+                        "places": result.places, "timings": result.timings})
+    return panels
+
+
+def _understood(env: str, text: str) -> dict:
+    """What ``text`` is read as: the structured reading and the paper intent of ``env``."""
+    from igprm.reading import read
+    from igprm.reading.ensemble import paper_intent
+
+    reading = read(text)
+    intent, probabilities, source = paper_intent(reading, env)
+    return {"intent": intent, "probabilities": probabilities, "intent_source": source, "reading": reading.to_dict()}
 
 
 def _wrap(text: str, width: int = 38) -> str:

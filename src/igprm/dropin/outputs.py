@@ -52,19 +52,27 @@ def write_outputs(result: Any, *, out: str | None = None, format: str | None = N
     return written
 
 
+def plan_panel(result: Any, title: str | None = None, *, roadmap: bool = True) -> dict[str, Any]:
+    """One :func:`igprm.viz.figure_plans` panel of a drop-in result: the working map, its
+    cost, the roadmap (unless ``roadmap`` is False) and the path, in working pixels."""
+    rm = result.roadmap
+    rs = rm.resampling
+    path = rs.to_working(result.path_pixels) if result.success else None
+    if title is None:
+        title = f"{rm.planner}: " + (f"{result.length_m:.1f} m" if result.success else "no path")
+        if rm.instruction:
+            title += f"\n{rm.instruction}"
+    panel: dict[str, Any] = dict(occupancy=rm.working.occupancy, cost=rm.cost, path=path,
+                                 start=rs.to_working(result.start), goal=rs.to_working(result.goal), title=title)
+    if roadmap and rm.roadmap is not None:
+        panel.update(roadmap_points=rm.roadmap.points, roadmap_edges=rm.roadmap.edges)
+    return panel
+
+
 def plot_result(result: Any, out: str) -> str:
     """Figure of the working map, its cost, the roadmap and the path (working pixels)."""
     from igprm.viz import figure_plans
 
-    rm = result.roadmap
-    rs = rm.resampling
-    path = rs.to_working(result.path_pixels) if result.success else None
-    title = f"{rm.planner}: " + (f"{result.length_m:.1f} m" if result.success else "no path")
-    if rm.instruction:
-        title += f"\n{rm.instruction}"
-    panel: dict[str, Any] = dict(occupancy=rm.working.occupancy, cost=rm.cost, path=path,
-                                 start=rs.to_working(result.start), goal=rs.to_working(result.goal), title=title)
-    if rm.roadmap is not None:
-        panel.update(roadmap_points=rm.roadmap.points, roadmap_edges=rm.roadmap.edges)
-    figure_plans([panel], out=out, dpi=int(min(400, max(120, rm.working.width / 2.5))))
+    figure_plans([plan_panel(result)], out=out,
+                 dpi=int(min(400, max(120, result.roadmap.working.width / 2.5))))
     return out
