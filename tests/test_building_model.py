@@ -4,6 +4,7 @@ clearance channel, a map without its step layer, interpret, ONNX and the JSON co
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -129,3 +130,19 @@ def test_predict_resamples_a_fine_map_to_the_model_scale(trained, monkeypatch):
     assert fine.shape == (120, 160)
     # the 0.05 m/px map is halved to the model's 0.1 m/px: each fine cell takes its coarse cell's cost
     np.testing.assert_allclose(fine[::2, ::2], coarse, atol=1e-5)
+
+
+def test_every_bundled_model_ships_a_fresh_plain_json_config():
+    """``<name>.json`` beside each bundled checkpoint records that checkpoint's SHA-256 (a
+    retrained model with a stale config fails here: rerun igprm.model.export.export_config)."""
+    from igprm.hashing import file_sha256
+    from igprm.model.costmodel import PRETRAINED_DIR
+    from importlib import resources
+
+    folder = Path(str(resources.files("igprm").joinpath(PRETRAINED_DIR)))
+    checkpoints = sorted(folder.glob("*.pt"))
+    assert {p.stem for p in checkpoints} >= {"building", "indoor", "synthetic"}
+    for pt in checkpoints:
+        doc = json.loads(pt.with_suffix(".json").read_text())
+        assert doc["source_sha256"] == file_sha256(pt), pt.name
+        assert doc["config"]["backbone"] and doc["data"]["env"] == pt.stem

@@ -591,7 +591,8 @@ def test_real_relevance_check_refuses_chit_chat(client: TestClient) -> None:
     assert forced.status_code == 200
     assert forced.json()["results"][0]["relevance"]["verdict"] != "relevant"
     good = client.post("/api/plan", json=GOOD).json()["results"][0]
-    assert good["relevance"]["verdict"] == "relevant"
+    # a sentence the structured reader reads clearly plans by its reading, unjudged
+    assert good["relevance"] is None and good["reading"]["passage"] == "wide"
 
 
 # --------------------------------------------------------------------------- building blocks

@@ -108,6 +108,19 @@ def reads_fields(model: Any) -> bool:
         str(getattr(model, "embedder_name", "")).startswith("reading")
 
 
+#: A field read at least this confidently lets a paper model plan by the reading without the
+#: embedding relevance check; weaker cues alone (a load noun: "tea", "the tray") are judged.
+READ_CONFIDENCE = 0.85
+
+
+def read_clearly(reading: Any) -> bool:
+    """Whether the structured reading sets some field with confidence >= :data:`READ_CONFIDENCE`."""
+    if reading is None:
+        return False
+    conf = getattr(reading, "confidence", {}) or {}
+    return any(v is not None and conf.get(f, 0.0) >= READ_CONFIDENCE for f, v in reading.fields().items())
+
+
 def _field_notes(reading: Any, grid: Grid) -> list[str]:
     """Plain sentences about reading fields the map cannot honour."""
     notes = []
@@ -228,8 +241,9 @@ def _check_sentence(text: str, reading: Any, model: Any, request: PlaceRequest, 
     Every model: a field said both ways ("take the narrow gaps, stay in wide corridors") is
     ambiguous. The paper's embedding-conditioned models also run their calibrated relevance
     check (:func:`igprm.understanding.relevance.check_relevance`) on sentences the structured
-    reader finds nothing in (no field, no place): those are refused as unrelated unless the
-    embedding space knows them. Returns the relevance verdict (None where none was run).
+    reader finds no clear field in (:func:`read_clearly`) and that name no place: those are
+    refused as unrelated unless the embedding space knows them. Returns the relevance verdict
+    (None where none was run).
     """
     if reading is not None and reading.ambiguous and not force:  # noqa: SIM102
         from igprm.errors import AmbiguousInstructionError
@@ -237,8 +251,7 @@ def _check_sentence(text: str, reading: Any, model: Any, request: PlaceRequest, 
         fields = ", ".join(reading.ambiguous)
         raise AmbiguousInstructionError(f"instruction {text!r} asks for opposite things in {fields}; "
                                         "say one (or plan anyway with --force / force=True)")
-    said = reading is not None and any(v is not None for v in reading.fields().values())
-    if reads_fields(model) or not hasattr(model, "interpret") or not request.empty or said:
+    if reads_fields(model) or not hasattr(model, "interpret") or not request.empty or read_clearly(reading):
         return None
     from igprm.understanding.relevance import check_relevance
 

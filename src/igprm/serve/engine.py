@@ -29,7 +29,6 @@ logger = logging.getLogger(__name__)
 EXAMPLES_PER_INTENT = 3
 #: Digits kept in drawn coordinates (pixels).
 DRAW_DIGITS = 2
-RELEVANCE_MODULE = "igprm.understanding.relevance"
 #: Relevance verdicts kept, keyed by (instruction, model).
 VERDICT_CACHE = 1024
 
@@ -107,18 +106,6 @@ def examples(env: str, per_intent: int = EXAMPLES_PER_INTENT) -> dict[str, list[
     return out
 
 
-def _relevance_api() -> Any | None:
-    """The relevance module, or None while it is not installed."""
-    import importlib
-
-    try:
-        return importlib.import_module(RELEVANCE_MODULE)
-    except ModuleNotFoundError as exc:
-        if exc.name == RELEVANCE_MODULE:
-            return None
-        raise
-
-
 def _relevance_dict(rel: Any) -> dict[str, Any]:
     return rel.to_dict() if hasattr(rel, "to_dict") else dict(rel)
 
@@ -164,14 +151,17 @@ class PlanEngine:
 
     # ------------------------------------------------------------------ relevance
     def relevance(self, text: str, model: str) -> Any | None:
-        """The relevance verdict of ``text`` under the cost model ``model`` (None without
-        the module), judged by the reader of that model's embedder, as the pipeline's own
-        check and its "understood as" readout do; kept per (text, model)."""
-        from igprm.dropin.build import reads_fields
+        """The relevance verdict of ``text`` under the cost model ``model``, judged by the
+        reader of that model's embedder, as the drop-in planner's own check does: None for
+        the building model and for sentences the structured reader reads a field in (they
+        plan by their reading, :func:`igprm.dropin.build.read_clearly`); kept per (text, model)."""
+        from igprm.dropin.build import read_clearly, reads_fields
+        from igprm.understanding import relevance as api
 
-        api = _relevance_api()
-        if api is None or reads_fields(self.model(model)):
-            return None  # the building model reads fields; only ambiguity refuses (in the planner)
+        from igprm.reading import read
+
+        if reads_fields(self.model(model)) or read_clearly(read(text)):
+            return None  # planned by its reading (as the drop-in planner does); only ambiguity refuses
         verdict = self._verdicts.get((text, model))
         if verdict is None:
             verdict = api.assess_relevance(text, model=self.model(model))
