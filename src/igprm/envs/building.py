@@ -31,7 +31,6 @@ at least :data:`MIN_SEPARATION_M` apart.
 
 from __future__ import annotations
 
-import hashlib
 import logging
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -41,7 +40,7 @@ from PIL import Image
 from scipy import ndimage
 
 from igprm.envs.indoor import SourceMap
-from igprm.errors import DatasetError, IgprmError, MapError
+from igprm.errors import DatasetError, MapError
 from igprm.reading.fields import FIELDS, all_reading_keys, check_field, parse_reading_key
 
 logger = logging.getLogger(__name__)
@@ -262,37 +261,15 @@ def load_building_maps(folder: str | Path | None = None, *, exclude: Sequence[st
     """Every map_server YAML of ``folder`` (default: the bundled maps minus
     :data:`igprm.envs.indoor.DEFAULT_EXCLUDE`) at ``scale`` m/px. Unreadable maps and maps
     smaller than a crop are skipped with a warning; none left raises :class:`DatasetError`."""
-    from igprm.envs.indoor import DEFAULT_EXCLUDE, building_of, source_masks
-    from igprm.mapio import YAML_SUFFIXES, bundled_maps
+    from igprm.envs.indoor import building_of, file_digest, read_sources
 
-    if folder is None:
-        paths = dict(bundled_maps())
-        skip = set(DEFAULT_EXCLUDE if exclude is None else exclude)
-    else:
-        root = Path(folder)
-        if not root.is_dir():
-            raise DatasetError(f"map folder not found or not a folder: {root}")
-        paths = {p.stem: p for p in sorted(root.iterdir()) if p.suffix.lower() in YAML_SUFFIXES}
-        skip = set(exclude or ())
     out = []
-    for name, path in sorted(paths.items()):
-        if name in skip:
-            continue
-        try:
-            grid, unknown = source_masks(path)
-        except IgprmError as exc:
-            logger.warning("skipping map %s: %s", path, exc)
-            continue
+    for name, path, grid, unknown in read_sources(folder, exclude=exclude):
         occ = resize_to_scale(grid.occupancy, unknown, grid.resolution, scale)
         if min(occ.shape) < CROP or (~occ).sum() < MIN_FREE_FRACTION * CROP * CROP:
             logger.warning("skipping map %s: too small or too little free space at %g m/px", path, scale)
             continue
-        digest = hashlib.sha256(Path(path).read_bytes())
-        from igprm.mapio import read_map_yaml
-
-        digest.update(Path(read_map_yaml(path).image).read_bytes())
-        out.append(SourceMap(name, building_of(name), occ, grid.shape, float(scale), digest.hexdigest(),
-                               str(path)))
+        out.append(SourceMap(name, building_of(name), occ, grid.shape, float(scale), file_digest(path), str(path)))
     if not out:
         raise DatasetError(f"no usable building map in {folder or 'the bundled maps'}")
     return out

@@ -131,7 +131,8 @@ def resize_occupancy(occupied: np.ndarray, unknown: np.ndarray | None, short_edg
 SAVER_UNKNOWN_GREY = 205
 
 
-def _file_digest(yaml_path: Path) -> str:
+def file_digest(yaml_path: Path) -> str:
+    """SHA-256 hex of a map_server YAML's bytes followed by its image's bytes."""
     from igprm.mapio import read_map_yaml
 
     h = hashlib.sha256()
@@ -177,6 +178,38 @@ def source_masks(path: str | Path) -> tuple[Any, np.ndarray]:
     return grid, unknown
 
 
+def read_sources(folder: str | Path | None = None, *, exclude: Sequence[str] | None = None
+                 ) -> list[tuple[str, Path, Any, np.ndarray]]:
+    """(name, YAML path, grid, unknown) of every map_server YAML of ``folder`` (default: the
+    bundled maps, less :data:`DEFAULT_EXCLUDE` unless ``exclude`` is given), sorted by name,
+    read by :func:`source_masks`; unreadable maps are skipped with a warning.
+
+    Raises :class:`DatasetError` when ``folder`` is not a folder.
+    """
+    from igprm.mapio import YAML_SUFFIXES, bundled_maps
+
+    if folder is None:
+        paths = dict(bundled_maps())
+        skip = set(DEFAULT_EXCLUDE if exclude is None else exclude)
+    else:
+        root = Path(folder)
+        if not root.is_dir():
+            raise DatasetError(f"map folder not found or not a folder: {root}")
+        paths = {p.stem: p for p in sorted(root.iterdir()) if p.suffix.lower() in YAML_SUFFIXES}
+        skip = set(exclude or ())
+    out = []
+    for name, path in sorted(paths.items()):
+        if name in skip:
+            continue
+        try:
+            grid, unknown = source_masks(path)
+        except IgprmError as exc:
+            logger.warning("skipping map %s: %s", path, exc)
+            continue
+        out.append((name, Path(path), grid, unknown))
+    return out
+
+
 def load_source_maps(folder: str | Path | None = None, *, exclude: Sequence[str] | None = None,
                      short_edge: int = SHORT_EDGE) -> list[SourceMap]:
     """Load and resize every map_server YAML of ``folder`` (default: the bundled maps).
@@ -187,28 +220,9 @@ def load_source_maps(folder: str | Path | None = None, *, exclude: Sequence[str]
 
     Raises :class:`DatasetError` when the folder does not exist or no usable map remains.
     """
-    from igprm.mapio import YAML_SUFFIXES, bundled_maps
-
-    if folder is None:
-        paths = dict(bundled_maps())
-        skip = set(DEFAULT_EXCLUDE if exclude is None else exclude)
-        where = "the bundled maps"
-    else:
-        root = Path(folder)
-        if not root.is_dir():
-            raise DatasetError(f"map folder not found or not a folder: {root}")
-        paths = {p.stem: p for p in sorted(root.iterdir()) if p.suffix.lower() in YAML_SUFFIXES}
-        skip = set(exclude or ())
-        where = str(root)
+    where = "the bundled maps" if folder is None else str(folder)
     out = []
-    for name, path in sorted(paths.items()):
-        if name in skip:
-            continue
-        try:
-            grid, unknown = source_masks(path)
-        except IgprmError as exc:
-            logger.warning("skipping map %s: %s", path, exc)
-            continue
+    for name, path, grid, unknown in read_sources(folder, exclude=exclude):
         occ = resize_occupancy(grid.occupancy, unknown, short_edge)
         if occ.shape[0] < CROP or occ.shape[1] < CROP:
             logger.warning("skipping map %s: %dx%d px after resizing, smaller than the %dx%d crop",
@@ -219,7 +233,7 @@ def load_source_maps(folder: str | Path | None = None, *, exclude: Sequence[str]
                            path, CROP, CROP, 100 * MIN_FREE_FRACTION)
             continue
         res = grid.resolution * min(grid.shape) / short_edge
-        out.append(SourceMap(name, building_of(name), occ, grid.shape, float(res), _file_digest(path), str(path)))
+        out.append(SourceMap(name, building_of(name), occ, grid.shape, float(res), file_digest(path), str(path)))
     if not out:
         raise DatasetError(f"no usable map in {where}: need map_server YAML files whose maps, "
                            f"resized to a {short_edge} px shorter edge, hold a {CROP}x{CROP} window "
