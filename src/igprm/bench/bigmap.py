@@ -6,7 +6,7 @@ the same 5 cm/px, i.e. buildings 0.25 to 16 times the area). Each scale runs in 
 Python process, so that its peak memory (``resource.getrusage`` max RSS, which counts
 torch's allocations) and its cold start are its own:
 
-* ``e2e_s``: from before ``import igprm.pipeline`` to the written outputs (path YAML and
+* ``e2e_s``: from before ``import igprm.dropin`` to the written outputs (path YAML and
   Nav2 mask): imports, map load, model load (torch import included), instruction embedding
   (cold), resampling, prediction, roadmap build, query, collision check on the original
   map, writing. ``import_s`` is its share before the call (numpy, scipy, igprm) and

@@ -1,6 +1,6 @@
 """``igprm roadmap build|query``: build a cost map and roadmap once, answer many queries.
 
-``build`` writes one ``.npz`` (see :mod:`igprm.planning.roadmap_io`) that records the map's
+``build`` writes one ``.npz`` (see :mod:`igprm.dropin.storage`) that records the map's
 hash, the instruction and the model (an instruction the relevance check refuses exits 1
 unless ``--force``); ``query`` reuses it without the model and, with
 ``--map``, refuses a map that is not the one it was built on.
