@@ -27,7 +27,7 @@ from igprm.dropin.result import MapPlanResult
 from igprm.errors import MapError, ParameterError
 from igprm.grid import Grid
 from igprm.model.anchored import condition
-from igprm.model.resolve import model_identity, resolve_model
+from igprm.model.resolve import model_identity, reads_fields, resolve_model
 from igprm.planning.roadmap import build_roadmap, check_policy
 from igprm.reading.fields import INTENT_READINGS
 from igprm.resample import (
@@ -99,13 +99,6 @@ def _load_regions(regions: Any, grid: Grid) -> Any:
     if isinstance(regions, Regions):
         return regions.check_on(grid)
     raise ParameterError(f"regions must be a regions file or igprm.regions.Regions, got {type(regions).__name__}")
-
-
-def reads_fields(model: Any) -> bool:
-    """Whether ``model`` is conditioned on the structured reading (the building model)
-    rather than on a sentence embedding (the paper's models)."""
-    return getattr(model, "data", {}).get("condition") == "label" or \
-        str(getattr(model, "embedder_name", "")).startswith("reading")
 
 
 #: A field read at least this confidently lets a paper model plan by the reading without the
@@ -245,7 +238,7 @@ def _check_sentence(text: str, reading: Any, model: Any, request: PlaceRequest, 
     refused as unrelated unless the embedding space knows them. Returns the relevance verdict
     (None where none was run).
     """
-    if reading is not None and reading.ambiguous and not force:  # noqa: SIM102
+    if reading is not None and reading.ambiguous and not force:
         from igprm.errors import AmbiguousInstructionError
 
         fields = ", ".join(reading.ambiguous)

@@ -30,6 +30,7 @@ import numpy as np
 from igprm.errors import ModelError
 from igprm.grid import Grid
 from igprm.model.checkpoint import check_compatible, from_storable, network_fingerprint
+from igprm.model.resolve import reads_fields
 
 if TYPE_CHECKING:
     import torch
@@ -395,7 +396,7 @@ class CostModel:
         from igprm.embed import check_instruction
 
         text = check_instruction(instruction)
-        if self.data.get("condition") == "label" and isinstance(grid, Grid):
+        if reads_fields(self) and isinstance(grid, Grid):
             return self._predict_at_scale(grid, text)
         maps = self._map_input(grid)[None]
         return self.predict_embedded(maps, self.embed(text))[0]
@@ -447,7 +448,7 @@ class CostModel:
             InstructionError: empty, non-string or over-long text.
             ModelError: the model records no environment.
         """
-        if self.data.get("condition") == "label":  # conditioned on the structured reading
+        if reads_fields(self):  # conditioned on the structured reading
             return read_structured(text)
         from igprm.understanding.api import interpret_with
 

@@ -54,6 +54,13 @@ def resolve_model(model: Any = None) -> tuple[Any, str]:
                      f"got {type(model).__name__}")
 
 
+def reads_fields(model: Any) -> bool:
+    """Whether ``model`` is conditioned on the structured reading's fields (the building
+    model: its checkpoint records ``data.condition == "label"``) rather than on a sentence
+    embedding (the paper's models)."""
+    return (getattr(model, "data", None) or {}).get("condition") == "label"
+
+
 def model_identity(model: Any) -> str | None:
     """The model's fingerprint (:attr:`igprm.CostModel.fingerprint`: SHA-256 of its network
     config and weights, the same for a checkpoint and its ONNX export), or None for model

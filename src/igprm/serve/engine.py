@@ -155,7 +155,8 @@ class PlanEngine:
         reader of that model's embedder, as the drop-in planner's own check does: None for
         the building model and for sentences the structured reader reads a field in (they
         plan by their reading, :func:`igprm.dropin.build.read_clearly`); kept per (text, model)."""
-        from igprm.dropin.build import read_clearly, reads_fields
+        from igprm.dropin.build import read_clearly
+        from igprm.model.resolve import reads_fields
         from igprm.understanding import relevance as api
 
         from igprm.reading import read
