@@ -273,6 +273,12 @@ def test_a_building_map_plans_with_the_building_model_by_default_and_its_regions
     assert r["places"]["avoid"] == [name] and r["places"]["mode"] in ("impassable", "penalised")
     if r["success"] and r["places"]["mode"] == "impassable":
         assert r["places"]["entered"][name] is False
+    again = client.post("/api/plan", json={"map": "willow-full", "start": start, "goal": goal, "regions": rid,
+                                           "instruction": f"keep to the wide corridors and stay out of the {name}"})
+    assert again.json()["results"][0]["cached"]  # the roadmap cache keys on the region-set id
+    bare = client.post("/api/plan", json={"map": "willow-full", "start": start, "goal": goal,
+                                          "instruction": "keep to the wide corridors"})
+    assert not bare.json()["results"][0]["cached"] and bare.json()["results"][0]["places"] is None
     unknown = client.post("/api/plan", json={"map": "willow-full", "start": start, "goal": goal, "regions": rid,
                                              "instruction": "stay out of the ballroom"})
     assert unknown.status_code == 422 and unknown.json()["error"] == "invalid_regions"

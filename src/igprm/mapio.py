@@ -756,13 +756,49 @@ def save_map(grid: Grid, yaml_path: PathLike, *, image_format: str | None = None
 
 
 # ---------------------------------------------------------------------------- cost maps
+def read_unit_file(path: PathLike, what: str, error: type[IgprmError] = MapError) -> np.ndarray:
+    """The float32 values of a ``.npy`` array or a greyscale image file, as a cost map or a
+    map layer is stored: 8-bit images as value / 255, 16-bit as value / 65535, 1-bit as
+    0/1; headers checked against the size limit before decoding. The values are not
+    checked (the caller knows their range).
+
+    Raises:
+        ``error``: missing or unreadable file, colour image, unknown file type, more pixels
+            than :func:`igprm.maplimits.max_map_pixels`; the message names the file.
+    """
+    where = Path(path)
+    _check_file(where, what, error)
+    suffix = where.suffix.lower()
+    if suffix == ".npy":
+        return read_npy(where, f".npy {what}", error).astype(np.float32, copy=False)
+    if suffix not in image_suffixes():
+        raise error(f"{where}: unknown {what} type {where.suffix!r}; expected .npy "
+                    "or a greyscale image (.png, .pgm, ...)")
+    with open_image(where, what, error) as im:
+        try:
+            im.load()
+            imode = im.mode
+            raw = np.asarray(im)
+        except Image.DecompressionBombError as exc:
+            raise error(f"{where}: image too large for Pillow's safety limit: {exc}") from exc
+        except DECODE_ERRORS as exc:
+            raise error(f"{where}: cannot read {what} image: {_reason(exc)}") from exc
+    if imode == "L":
+        return raw.astype(np.float32) / 255.0
+    if imode.startswith("I;16") or (imode == "I" and raw.size and raw.min() >= 0 and raw.max() <= 65535):
+        return raw.astype(np.float32) / 65535.0
+    if imode == "1":
+        return raw.astype(np.float32)
+    raise error(f"{where}: {what} image has mode {imode}; expected a greyscale (8- or 16-bit) image")
+
+
 def load_cost_map(path: PathLike, shape: Sequence[int] | None = None) -> np.ndarray:
     """Read a cost map file as float32 (H, W) in [0, 1] (1 = avoid).
 
     Args:
         path: a ``.npy`` array (finite values in [0, 1]) or a greyscale image: 8-bit as
-            value / 255, 16-bit as value / 65535, so white = 1 = avoid and black = 0.
-            Colour images are refused (convert them to grey first).
+            value / 255, 16-bit as value / 65535, so white = 1 = avoid and black = 0
+            (:func:`read_unit_file`). Colour images are refused (convert them to grey first).
         shape: the (H, W) the cost map must have, or None.
 
     Raises:
@@ -771,32 +807,7 @@ def load_cost_map(path: PathLike, shape: Sequence[int] | None = None) -> np.ndar
             (checked from the header); the message names the file.
     """
     where = Path(path)
-    _check_file(where, "cost map file", CostMapError)
-    suffix = where.suffix.lower()
-    if suffix == ".npy":
-        arr = read_npy(where, ".npy cost map", CostMapError)
-    elif suffix in image_suffixes():
-        with open_image(where, "cost map file", CostMapError) as im:
-            try:
-                im.load()
-                imode = im.mode
-                raw = np.asarray(im)
-            except Image.DecompressionBombError as exc:
-                raise CostMapError(f"{where}: image too large for Pillow's safety limit: {exc}") from exc
-            except DECODE_ERRORS as exc:
-                raise CostMapError(f"{where}: cannot read cost map image: {_reason(exc)}") from exc
-        if imode == "L":
-            arr = raw.astype(np.float32) / 255.0
-        elif imode.startswith("I;16") or (imode == "I" and raw.size and raw.min() >= 0 and raw.max() <= 65535):
-            arr = raw.astype(np.float32) / 65535.0
-        elif imode == "1":
-            arr = raw.astype(np.float32)
-        else:
-            raise CostMapError(f"{where}: cost map image has mode {imode}; expected a greyscale "
-                               "(8- or 16-bit) image")
-    else:
-        raise CostMapError(f"{where}: unknown cost map file type {where.suffix!r}; expected .npy "
-                           "or a greyscale image (.png, .pgm, ...)")
+    arr = read_unit_file(where, "cost map file", CostMapError)
     try:
         return check_cost_map(arr, shape)
     except CostMapError as exc:

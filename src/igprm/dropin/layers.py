@@ -30,32 +30,18 @@ def parse_layer_argument(text: str) -> tuple[str, str]:
     return name.strip(), file.strip()
 
 
-def _read(source: Any, name: str) -> np.ndarray:
+def _read(source: Any, name: str) -> Any:
+    """A layer file's values (:func:`igprm.mapio.read_unit_file`), or ``source`` itself."""
     if isinstance(source, (str, os.PathLike)):
-        path = Path(source)
-        if not path.is_file():
-            raise MapError(f"layer {name!r}: no file {str(path)!r}")
-        if path.suffix.lower() == ".npy":
-            try:
-                return np.load(path, allow_pickle=False)
-            except (OSError, ValueError) as exc:
-                raise MapError(f"layer {name!r}: {path} is not a readable .npy array ({exc})") from None
-        from PIL import Image, UnidentifiedImageError
+        from igprm.mapio import read_unit_file
 
-        try:
-            with Image.open(path) as im:
-                return np.asarray(im.convert("L"), dtype=np.float32) / 255.0
-        except (OSError, UnidentifiedImageError, Image.DecompressionBombError) as exc:
-            raise MapError(f"layer {name!r}: {path} is not a readable image ({exc})") from None
-    try:
-        return np.asarray(source, dtype=np.float32)
-    except (TypeError, ValueError):
-        raise MapError(f"layer {name!r} must be a float (H, W) array or a file, "
-                       f"got {type(source).__name__}") from None
+        return read_unit_file(Path(source), f"layer {name!r} file", MapError)
+    return source
 
 
 def check_layer(source: Any, name: str, shape: tuple[int, int]) -> np.ndarray:
-    """The layer ``name`` as float32 (H, W) checked against the map ``shape``.
+    """The layer ``name`` as float32 (H, W) checked against the map ``shape`` by the rule
+    that reads it (:func:`igprm.envs.building.check_step_layer` for ``step_height``).
 
     Raises:
         ParameterError: an unknown layer name.
@@ -64,14 +50,9 @@ def check_layer(source: Any, name: str, shape: tuple[int, int]) -> np.ndarray:
     if name not in LAYERS:
         raise ParameterError(f"unknown layer {name!r}; known layers: "
                              + ", ".join(f"{k} ({v})" for k, v in LAYERS.items()))
-    arr = np.asarray(_read(source, name), dtype=np.float32)
-    if arr.ndim != 2 or arr.shape != tuple(shape):
-        raise MapError(f"layer {name!r} is {arr.shape[::-1] if arr.ndim == 2 else arr.shape} "
-                       f"(W, H), the map is {tuple(shape)[::-1]}")
-    if not np.isfinite(arr).all() or arr.min() < 0 or arr.max() > 1:
-        raise MapError(f"layer {name!r} must hold values in [0, 1] ({LAYERS[name]}), "
-                       f"got {float(np.nanmin(arr)):g}..{float(np.nanmax(arr)):g}")
-    return np.ascontiguousarray(arr)
+    from igprm.envs.building import check_step_layer
+
+    return check_step_layer(_read(source, name), shape)
 
 
 def with_layers(grid: Grid, layers: Mapping[str, Any] | None) -> Grid:

@@ -116,12 +116,18 @@ def _check_occupancy(occupancy: Any) -> np.ndarray:
 def check_step_layer(layer: Any, shape: tuple[int, int]) -> np.ndarray:
     """The step layer as float32 (H, W), or :class:`MapError` for another shape or values
     outside [0, 1] (0 floor, 0.5 low step, 1.0 high step)."""
-    h = np.asarray(layer, dtype=np.float32)
+    try:
+        h = np.asarray(layer, dtype=np.float32)
+    except (TypeError, ValueError):
+        raise MapError(f"layer {STEP_LAYER!r} must be a float (H, W) array, got {type(layer).__name__}") from None
     if h.shape != tuple(shape):
         raise MapError(f"layer {STEP_LAYER!r} has shape {h.shape}, the map {tuple(shape)}")
-    if not np.isfinite(h).all() or h.min() < 0 or h.max() > 1:
-        raise MapError(f"layer {STEP_LAYER!r} must hold values in [0, 1] (0 floor, 0.5 low step, 1 high step)")
-    return h
+    finite = np.isfinite(h)
+    if not finite.all() or h.min() < 0 or h.max() > 1:
+        got = f"{float(h[finite].min()):g}..{float(h[finite].max()):g}" if finite.any() else "no finite value"
+        raise MapError(f"layer {STEP_LAYER!r} must hold values in [0, 1] (0 floor, 0.5 low step, 1 high step), "
+                       f"got {got}{'' if finite.all() else ' and non-finite values'}")
+    return np.ascontiguousarray(h)
 
 
 def clearance_m(occupancy: np.ndarray, resolution: float) -> np.ndarray:

@@ -225,7 +225,7 @@ def create_app(settings: Settings | None = None, *, engine_factory: EngineFactor
             if found.map_id != body.map:
                 raise ApiError(422, "invalid_regions", f"regions {body.regions!r} belong to map {found.map_id!r}, "
                                                        f"not {body.map!r}")
-            query = _with_regions(query, found.regions)
+            query = dataclasses.replace(query, regions=found.regions, regions_id=found.id)
         # a JSONResponse skips FastAPI's recursive encoder: the roadmap lists are plain already
         return JSONResponse(await blocking(engine.plan, query))
 
@@ -260,11 +260,6 @@ def _is_regions_upload(path: str) -> bool:
     """Whether ``path`` is ``/api/maps/{map_id}/regions`` (a file upload)."""
     parts = path.split("/")
     return len(parts) == 5 and parts[:3] == ["", "api", "maps"] and parts[4] == "regions"
-
-
-def _with_regions(query: PlanQuery, regions: Any) -> PlanQuery:
-    """``query`` carrying ``regions`` (an :class:`igprm.regions.Regions`) for the planner."""
-    return dataclasses.replace(query, regions=regions)
 
 
 def _resolution(value: Any) -> float | None:

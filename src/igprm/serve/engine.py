@@ -55,7 +55,8 @@ class PlanQuery:
             the model that suits the map, the building model for map files);
         seed: roadmap seed; force: plan even when the relevance check refuses.
         regions: the map's named places (:class:`igprm.regions.Regions`) the sentences may
-            name, or None.
+            name, or None; regions_id: their region-set id (content-derived,
+            :mod:`igprm.serve.regions`), which keys the roadmap cache.
     """
 
     map_id: str
@@ -68,6 +69,7 @@ class PlanQuery:
     seed: int = 0
     force: bool = False
     regions: Any = None
+    regions_id: str | None = None
 
 
 def available_models() -> tuple[str, ...]:
@@ -177,13 +179,13 @@ class PlanEngine:
 
     # ------------------------------------------------------------------ planning
     def prepare(self, entry: MapEntry, text: str, model_name: str, nodes: int | None, seed: int,
-                force: bool, regions: Any = None) -> tuple[Prepared, bool, float]:
+                force: bool, regions: Any = None, regions_id: str | None = None) -> tuple[Prepared, bool, float]:
         """(prepared roadmap, cache hit, ms) for the map, instruction and regions (built once
         per key)."""
         from igprm.dropin import build_map_roadmap
 
         t = time.perf_counter()
-        key = (entry.id, text, model_name, nodes, seed, force, _regions_key(regions))
+        key = (entry.id, text, model_name, nodes, seed, force, regions_id)
 
         def build() -> Prepared:
             model = self.model(model_name)
@@ -244,7 +246,7 @@ class PlanEngine:
                   start: np.ndarray, goal: np.ndarray, index: int) -> dict[str, Any]:
         try:
             prepared, hit, prep_ms = self.prepare(entry, text, model_name, query.nodes, query.seed, query.force,
-                                                  query.regions)
+                                                  query.regions, query.regions_id)
         except InstructionError:  # the pipeline's own relevance refusal
             rel = self.relevance(text, model_name)
             if rel is not None and not rel.ok:
@@ -254,15 +256,6 @@ class PlanEngine:
             result = prepared.roadmap.query(start, goal, pixels=True)
         stored = self.results.add(entry.id, text, model_name, result)
         return result_json(stored, rel, prepared.drawing, hit=hit, prepare_ms=prep_ms)
-
-
-def _regions_key(regions: Any) -> str | None:
-    """A content key of a set of regions (None without), for the roadmap cache."""
-    if regions is None:
-        return None
-    from igprm.hashing import json_sha256
-
-    return json_sha256(regions.to_geojson())
 
 
 def _thin(n: int, limit: int, seed: int = 0) -> np.ndarray:
