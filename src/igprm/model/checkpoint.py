@@ -22,10 +22,8 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import pickle
 import sys
-import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Mapping
 
@@ -93,20 +91,11 @@ def make_checkpoint(net: CostNet, *, embedder_name: str, embedder_dim: int,
 
 def save_checkpoint(path: str | Path, payload: Mapping[str, Any]) -> Path:
     """Write ``payload`` to ``path`` atomically; returns the path."""
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
-    os.close(fd)
     import torch
 
-    try:
-        torch.save(dict(payload), tmp)
-        os.chmod(tmp, 0o644)  # mkstemp makes owner-only files; checkpoints are shareable data
-        os.replace(tmp, out)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return out
+    from igprm.support import atomic_write
+
+    return atomic_write(path, lambda fh: torch.save(dict(payload), fh))  # 0o644: shareable data
 
 
 def read_checkpoint(path: str | Path) -> dict[str, Any]:
