@@ -25,7 +25,6 @@ from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Sequence
 
 import numpy as np
-from scipy import ndimage
 
 from igprm.errors import PointError, RegionError
 from igprm.grid import Grid
@@ -91,15 +90,13 @@ def via_point(mask: np.ndarray, free: np.ndarray, name: str) -> np.ndarray:
     """The via point of a region: pixel point (x, y) at the centre of the free cell of
     ``mask`` farthest from obstacles and from the region's edge (ties: first in row-major
     order). Raises :class:`RegionError` when the region has no free cell."""
+    from igprm.regions.geometry import mask_depth
+
     inside = mask & free
     if not inside.any():
         raise RegionError(f"region {name!r} has no free cell to pass through")
-    rows, cols = np.nonzero(inside)
-    r0, r1, c0, c1 = rows.min(), rows.max() + 1, cols.min(), cols.max() + 1
-    sub = np.pad(inside[r0:r1, c0:c1], 1)
-    depth = ndimage.distance_transform_edt(sub)[1:-1, 1:-1]
-    r, c = np.unravel_index(int(np.argmax(depth)), depth.shape)
-    return np.array([c0 + c + 0.5, r0 + r + 0.5])
+    r, c = np.unravel_index(int(np.argmax(mask_depth(inside))), inside.shape)
+    return np.array([c + 0.5, r + 0.5])
 
 
 @dataclass(eq=False)

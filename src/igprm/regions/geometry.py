@@ -249,3 +249,17 @@ def mask_outline(mask: np.ndarray) -> list[tuple[np.ndarray, list[np.ndarray]]]:
             rings.append(_drop_collinear(ring - 0.5))
         out.append((rings[0], rings[1:]))
     return out
+
+
+def mask_depth(mask: np.ndarray) -> np.ndarray:
+    """float (H, W): each cell's distance (cells) to the nearest cell outside ``mask`` (the
+    map's edge counting as outside), 0 outside; computed on the mask's bounding box only."""
+    from scipy import ndimage
+
+    depth = np.zeros(mask.shape, dtype=np.float64)
+    if not mask.any():
+        return depth
+    rows, cols = np.nonzero(mask)
+    r0, r1, c0, c1 = rows.min(), rows.max() + 1, cols.min(), cols.max() + 1
+    depth[r0:r1, c0:c1] = ndimage.distance_transform_edt(np.pad(mask[r0:r1, c0:c1], 1))[1:-1, 1:-1]
+    return depth

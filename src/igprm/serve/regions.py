@@ -71,9 +71,9 @@ def _rounded(points: np.ndarray) -> list[list[float]]:
 def _label_point(mask: np.ndarray) -> list[float]:
     """A cell centre (x, y) well inside ``mask``: of the cells at least 80 % as deep as the
     deepest (distance to the edge), the one nearest the region's centroid."""
-    from scipy import ndimage
+    from igprm.regions.geometry import mask_depth
 
-    depth = ndimage.distance_transform_edt(np.pad(mask, 1))[1:-1, 1:-1]
+    depth = mask_depth(mask)
     rows, cols = np.nonzero(depth >= 0.8 * depth.max())
     mr, mc = np.argwhere(mask).mean(axis=0)
     k = int(np.argmin((rows - mr) ** 2 + (cols - mc) ** 2))
