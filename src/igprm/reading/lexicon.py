@@ -54,26 +54,27 @@ def lexicon() -> dict[str, Entry]:
                            f"tools/build_lexicon.py") from None
 
 
+def _word_list(name: str, what: str) -> frozenset[str]:
+    """The words of a shipped gzip word list, one a line; :class:`LexiconError` naming
+    ``what`` when it cannot be read."""
+    try:
+        with gzip.open(_data(name), "rt", encoding="utf-8") as fh:  # type: ignore[arg-type]
+            return frozenset(line.strip() for line in fh if line.strip())
+    except (OSError, ValueError) as exc:
+        raise LexiconError(f"reading {what} unreadable ({exc}); rebuild it with "
+                           f"tools/build_lexicon.py") from None
+
+
 @lru_cache(maxsize=1)
 def known_words() -> frozenset[str]:
     """Every single-word English lemma of WordNet plus function words (read once)."""
-    try:
-        with gzip.open(_data("known_words.txt.gz"), "rt", encoding="utf-8") as fh:  # type: ignore[arg-type]
-            return frozenset(line.strip() for line in fh if line.strip())
-    except (OSError, ValueError) as exc:
-        raise LexiconError(f"reading word list unreadable ({exc}); rebuild it with "
-                           f"tools/build_lexicon.py") from None
+    return _word_list("known_words.txt.gz", "word list")
 
 
 @lru_cache(maxsize=1)
 def verbs() -> frozenset[str]:
     """Words whose most frequent WordNet sense is a verb (read once)."""
-    try:
-        with gzip.open(_data("verbs.txt.gz"), "rt", encoding="utf-8") as fh:  # type: ignore[arg-type]
-            return frozenset(line.strip() for line in fh if line.strip())
-    except (OSError, ValueError) as exc:
-        raise LexiconError(f"reading verb list unreadable ({exc}); rebuild it with "
-                           f"tools/build_lexicon.py") from None
+    return _word_list("verbs.txt.gz", "verb list")
 
 
 def is_verb(word: str) -> bool:
