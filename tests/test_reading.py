@@ -11,7 +11,8 @@ from hypothesis import strategies as st
 
 from igprm.embed import MAX_INSTRUCTION_CHARS
 from igprm.errors import DatasetError, IgprmError, InstructionError
-from igprm.reading import INTENT_READINGS, Reading, intent_of, paper_intent, read, read_many, reading_code
+from igprm.reading import INTENT_READINGS, Reading, intent_of, read, read_many, reading_code
+from igprm.understanding.ensemble import paper_intent
 
 
 def fields(text: str, places: object = None) -> tuple:

@@ -28,7 +28,7 @@ Reports (``--json``: one JSON object as the last line):
 * ``reading_ms``: median ms to read one new sentence, warm;
 * ``reading_synthetic_unseen_acc``, ``reading_indoor_unseen_acc``,
   ``reading_negation_unseen_acc``: paper-intent accuracy through the reader with the
-  embedding fallback (:func:`igprm.reading.paper_intent`) on the extended corpora's unseen
+  embedding fallback (:func:`igprm.understanding.ensemble.paper_intent`) on the extended corpora's unseen
   splits, and over their negation sentences (both environments pooled).
 """
 

@@ -106,7 +106,7 @@ def _map_row(seed: int, summary: list[dict]) -> list[dict]:
 def _understood(env: str, text: str) -> dict:
     """What ``text`` is read as: the structured reading and the paper intent of ``env``."""
     from igprm.reading import read
-    from igprm.reading.ensemble import paper_intent
+    from igprm.understanding.ensemble import paper_intent
 
     reading = read(text)
     intent, probabilities, source = paper_intent(reading, env)

@@ -9,7 +9,7 @@ robot, avoid, via, with confidences and evidence); ``--regions`` names the known
 (a regions file, :func:`igprm.regions.load_regions`). For the paper's models (synthetic,
 indoor, their readers and checkpoints) the intent is derived from the reading, with the
 model's embedding reader filling fields the sentence leaves unsaid
-(:func:`igprm.reading.paper_intent`); ``--model building`` has no intents, only readings
+(:func:`igprm.understanding.ensemble.paper_intent`); ``--model building`` has no intents, only readings
 (and a labelled file's keys are reading keys such as "wide+careful").
 
 ``--file`` holds one sentence a line, or the JSON object ``{intent: [sentences]}`` that
@@ -129,7 +129,8 @@ def run(args: argparse.Namespace) -> int:
     if args.model == "building":
         return run_building(args, list(args.texts), places)
     from igprm.embed.base import check_instructions
-    from igprm.reading import paper_intent, read_many
+    from igprm.reading import read_many
+    from igprm.understanding.ensemble import paper_intent
     from igprm.understanding.api import load_reader
     from igprm.understanding.relevance import assess_relevance
 

@@ -253,7 +253,7 @@ def _check_sentence(text: str, reading: Any, model: Any, request: PlaceRequest, 
 
 def _interpretation(model: Any, text: str, reading: Any, relevance: Any) -> dict[str, Any]:
     """What the model understood: the structured reading for every model; for the paper's
-    models also the intent derived from it (:func:`igprm.reading.ensemble.paper_intent`:
+    models also the intent derived from it (:func:`igprm.understanding.ensemble.paper_intent`:
     the reading, the embedding readout deciding only unsaid fields; ``intent_source``
     says which), the embedding readout's own guess (``embedding_intent``) and what the
     network was conditioned on (``conditioning``)."""
@@ -265,7 +265,7 @@ def _interpretation(model: Any, text: str, reading: Any, relevance: Any) -> dict
     out["reading"] = reading.to_dict()
     env = getattr(model, "env", None)
     if not reads_fields(model) and env in INTENT_READINGS:
-        from igprm.reading.ensemble import paper_intent
+        from igprm.understanding.ensemble import paper_intent
 
         intent, probabilities, source = paper_intent(reading, env)
         if "intent" in out:

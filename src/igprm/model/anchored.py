@@ -5,7 +5,7 @@ a sentence the encoder misreads ("Go by way of the cramped doorways" embedded ne
 wide sentences) gets the cost map of the wrong intent. :class:`ReadingAnchoredModel`
 conditions the same network on what the structured reader understood instead: each
 sentence is read (:func:`igprm.reading.read`), mapped to the environment's intent
-(:func:`igprm.reading.ensemble.paper_intent`: the reading, with the embedding reader
+(:func:`igprm.understanding.ensemble.paper_intent`: the reading, with the embedding reader
 deciding only fields the sentence leaves unsaid), and the network receives the embedding
 of that intent's **prototype**: the seen training sentence closest to the mean embedding
 of its intent's seen sentences (a real training input, so in distribution).
@@ -124,7 +124,7 @@ class ReadingAnchoredModel:
     def intents(self, texts: Sequence[str]) -> list[str]:
         """The paper intent each sentence is read as."""
         from igprm.reading import read
-        from igprm.reading.ensemble import paper_intent
+        from igprm.understanding.ensemble import paper_intent
 
         return [paper_intent(read(t), self.model.env)[0] for t in texts]
 

@@ -6,9 +6,9 @@
     ('wide', 'careful', 'wheeled')
 
 :func:`read` is the lexicon-and-scope reader (deterministic, no model, a few ms);
-:func:`intent_of` maps a reading onto the paper's intents of an environment and
-:func:`paper_intent` adds the embedding reader as a fallback for fields the sentence leaves
-unsaid. See docs/reading.md.
+:func:`intent_of` maps a reading onto the paper's intents of an environment
+(:func:`igprm.understanding.ensemble.paper_intent` adds the embedding reader, a layer
+above, as a fallback for fields the sentence leaves unsaid). See docs/reading.md.
 
 Only :mod:`igprm.reading.fields` is imported with the package (``igprm.envs`` imports it);
 the reader loads on first use of its names.
@@ -33,12 +33,11 @@ _LAZY = {
     "Reading": "igprm.reading.reader", "read": "igprm.reading.reader",
     "read_many": "igprm.reading.reader", "intent_of": "igprm.reading.intents",
     "NULL_RULES": "igprm.reading.intents", "PAPER_ENVS": "igprm.reading.intents",
-    "paper_intent": "igprm.reading.ensemble", "needs_fallback": "igprm.reading.ensemble",
 }
 __getattr__ = lazy_getattr(__name__, _LAZY, globals())
 
 __all__ = [
     "CODE_DIM", "FIELDS", "FIELD_VALUES", "INTENT_READINGS", "NULL_RULES", "PAPER_ENVS",
-    "PLACE_FIELDS", "Reading", "all_reading_keys", "intent_of", "needs_fallback", "paper_intent",
+    "PLACE_FIELDS", "Reading", "all_reading_keys", "intent_of",
     "parse_reading_key", "read", "read_many", "reading_code", "reading_key",
 ]

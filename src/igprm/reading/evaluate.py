@@ -71,7 +71,7 @@ def paper_scores(env: str, variant: str = "ensemble") -> dict[str, Any]:
     """Paper-intent accuracy of ``variant`` ("reader", "embedding", "ensemble") on the
     extended corpus's unseen split of ``env``: ``{"acc", "negation_acc", "n", "fallback_share"}``."""
     from igprm.instructions import load_corpus
-    from igprm.reading.ensemble import VARIANTS, paper_intent
+    from igprm.understanding.ensemble import VARIANTS, paper_intent
     from igprm.reading.intents import intent_of
 
     if variant not in VARIANTS:
@@ -112,7 +112,7 @@ def reading_ms(runs: int = 50) -> float:
 
 def table() -> dict[str, Any]:
     """Every figure of the docs table."""
-    from igprm.reading.ensemble import VARIANTS
+    from igprm.understanding.ensemble import VARIANTS
 
     out: dict[str, Any] = {"reading_unseen": reading_scores("unseen"), "reading_seen": reading_scores("seen")}
     for variant in VARIANTS:
