@@ -128,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
     places = load_places(args.regions)
     if args.model == "building":
         return run_building(args, list(args.texts), places)
-    from igprm.embed.base import check_instructions
+    from igprm.instructions.text import check_instructions
     from igprm.reading import read_many
     from igprm.understanding.ensemble import paper_intent
     from igprm.understanding.api import load_reader

@@ -13,18 +13,14 @@ torch nor sentence-transformers; they load on the first ``embed``.
 
 from __future__ import annotations
 
-from igprm.embed.base import (
-    MAX_INSTRUCTION_CHARS,
-    Embedder,
-    check_instruction,
-    check_instructions,
-)
+from igprm.embed.base import Embedder
 from igprm.embed.cache import CacheInfo, CachedEmbedder
 from igprm.embed.http import OpenAIEmbedder
 from igprm.embed.minilm import MiniLMEmbedder
 from igprm.embed.projection import DEFAULT_DIM, Projection
 from igprm.embed.reading import ReadingEmbedder
 from igprm.embed.registry import BUILTIN_EMBEDDERS, get_embedder, register_embedder, registered_embedders
+from igprm.instructions.text import MAX_INSTRUCTION_CHARS, check_instruction, check_instructions
 
 __all__ = [
     "BUILTIN_EMBEDDERS", "DEFAULT_DIM", "MAX_INSTRUCTION_CHARS", "CacheInfo", "CachedEmbedder", "Embedder",

@@ -1,4 +1,4 @@
-"""The embedder interface and the instruction checks every embedder shares.
+"""The embedder interface (the instruction checks it applies live in :mod:`igprm.instructions.text`).
 
 An embedder turns instruction sentences into fixed-size vectors: ``embed(texts)`` returns a
 float32 array of shape (n, D) whose rows have unit L2 norm. ``name`` is a stable identifier
@@ -12,51 +12,9 @@ from typing import Sequence
 
 import numpy as np
 
-from igprm.errors import InstructionError, ModelError
-
-#: Longest instruction accepted, in characters (after stripping surrounding whitespace).
-#: Instructions are short sentences; MiniLM reads at most 256 tokens, about 1000 characters.
-MAX_INSTRUCTION_CHARS = 1000
-
-
-def check_instruction(text: object) -> str:
-    """Return ``text`` without surrounding whitespace, or raise :class:`InstructionError`.
-
-    Rejects non-strings, empty or whitespace-only text and text longer than
-    :data:`MAX_INSTRUCTION_CHARS` characters.
-    """
-    if not isinstance(text, str):
-        raise InstructionError(f"instruction must be a string, got {type(text).__name__}")
-    stripped = text.strip()
-    if not stripped:
-        raise InstructionError("instruction is empty (or only whitespace)")
-    if len(stripped) > MAX_INSTRUCTION_CHARS:
-        raise InstructionError(f"instruction is {len(stripped)} characters long; "
-                               f"the limit is {MAX_INSTRUCTION_CHARS}")
-    return stripped
-
-
-def check_instructions(texts: Sequence[str]) -> list[str]:
-    """Check every text with :func:`check_instruction`; a bare string is refused.
-
-    A single ``str`` is itself a sequence (of characters), so it is rejected with a hint
-    instead of being embedded letter by letter.
-    """
-    if isinstance(texts, str):
-        raise InstructionError("embed() takes a sequence of instructions, got a single string; "
-                               "wrap it in a list or use embed_one()")
-    try:
-        items = list(texts)
-    except TypeError:
-        raise InstructionError(f"instructions must be a sequence of strings, got "
-                               f"{type(texts).__name__}") from None
-    checked = []
-    for i, text in enumerate(items):
-        try:
-            checked.append(check_instruction(text))
-        except InstructionError as exc:
-            raise InstructionError(f"instruction {i}: {exc}") from None
-    return checked
+from igprm.errors import ModelError
+from igprm.instructions.text import check_instruction as check_instruction  # kept importable from here
+from igprm.instructions.text import check_instructions
 
 
 def normalize_rows(vectors: np.ndarray, source: str) -> np.ndarray:

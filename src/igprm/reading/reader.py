@@ -24,8 +24,8 @@ import math
 from dataclasses import dataclass, field as dc_field
 from typing import Any, Iterable
 
-from igprm.embed.base import check_instruction
 from igprm.errors import InstructionError
+from igprm.instructions.text import check_instruction
 from igprm.reading import grammar as g
 from igprm.reading.fields import FIELD_VALUES, FIELDS
 from igprm.reading.clauses import Item, clauses_of, has_cue, imperative, items_of

@@ -13,9 +13,9 @@ import threading
 from pathlib import Path
 from typing import Sequence, overload
 
-from igprm.embed.base import check_instruction, check_instructions
 from igprm.envs import ENVS, check_env
 from igprm.errors import InstructionError, ModelError
+from igprm.instructions.text import check_instruction, check_instructions
 from igprm.understanding.reader import Interpretation, Reader
 from igprm.understanding.registry import READER_FILE, bundled_dir, bundled_envs
 

@@ -18,9 +18,9 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from igprm.embed.base import check_instruction, check_instructions
 from igprm.envs import INTENTS, check_env
 from igprm.errors import InstructionError, ModelError, ParameterError
+from igprm.instructions.text import check_instruction, check_instructions
 
 logger = logging.getLogger(__name__)
 

@@ -10,8 +10,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from igprm.embed.base import check_instruction
 from igprm.errors import AmbiguousInstructionError, IrrelevantInstructionError
+from igprm.instructions.text import check_instruction
 from igprm.understanding.relevance.ambiguity import _ambiguity
 from igprm.understanding.relevance.data import intent_examples, opposites
 from igprm.understanding.relevance.lookup import calibration_for
