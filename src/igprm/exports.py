@@ -389,6 +389,39 @@ def load_nav2_mask(yaml_path: PathLike) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------- named regions
+def keepout_masks(grid: Grid, regions: Any, names: Any = None) -> dict[str, np.ndarray]:
+    """bool (H, W) cell masks of ``grid`` (True where the cell centre lies inside) of the
+    regions ``names`` to keep out (every region when None; looked up as
+    :meth:`igprm.regions.Regions.get` does).
+
+    Raises:
+        MapError, ParameterError: not a Grid, not Regions, no name given.
+        RegionError: an unknown name, or a region that covers no cell of the map.
+    """
+    from igprm.regions import Regions
+
+    if not isinstance(grid, Grid):
+        raise MapError(f"grid must be an igprm Grid, got {type(grid).__name__}")
+    if not isinstance(regions, Regions):
+        raise ParameterError(f"regions must be igprm Regions, got {type(regions).__name__}")
+    if isinstance(names, str):
+        names = [names]
+    masks = regions.masks(grid, None if names is None else list(names))
+    if not masks:
+        raise ParameterError("names is empty: give at least one region to keep out")
+    empty = [name for name, mask in masks.items() if not mask.any()]
+    if empty:
+        raise RegionError(f"region {empty[0]!r} covers no cell of the map: nothing to keep out")
+    return masks
+
+
+def keepout_values(masks: Mapping[str, np.ndarray]) -> np.ndarray:
+    """uint8 (H, W) OccupancyGrid values of a keepout mask (image row order): 100 (lethal)
+    in any of ``masks`` (:func:`keepout_masks`), 0 elsewhere."""
+    union = np.logical_or.reduce([np.asarray(m, dtype=bool) for m in masks.values()])
+    return np.where(union, 100, 0).astype(np.uint8)
+
+
 def write_keepout_mask(yaml_path: PathLike, grid: Grid, regions: Any,
                        names: Any = None) -> Path:
     """Write the named regions as a Nav2 keepout filter mask: ``yaml_path``, a PGM beside it
@@ -405,28 +438,14 @@ def write_keepout_mask(yaml_path: PathLike, grid: Grid, regions: Any,
     Returns:
         The YAML path.
     """
-    from igprm.regions import Regions
     from igprm.regions.raster import NAMES_SUFFIX, keepout_components
 
-    if not isinstance(grid, Grid):
-        raise MapError(f"grid must be an igprm Grid, got {type(grid).__name__}")
-    if not isinstance(regions, Regions):
-        raise ParameterError(f"regions must be igprm Regions, got {type(regions).__name__}")
     out = Path(yaml_path)
     if out.suffix.lower() not in (".yaml", ".yml"):
         raise ParameterError(f"yaml_path must end in .yaml or .yml, got {out}")
-    if isinstance(names, str):
-        names = [names]
-    masks = regions.masks(grid, None if names is None else list(names))
-    if not masks:
-        raise ParameterError("names is empty: give at least one region to keep out")
-    empty = [name for name, mask in masks.items() if not mask.any()]
-    if empty:
-        raise RegionError(f"region {empty[0]!r} covers no cell of the map: nothing to keep out")
-    union = np.zeros(grid.shape, dtype=bool)
-    for mask in masks.values():
-        union |= mask
-    labels, count = keepout_components(union)
+    masks = keepout_masks(grid, regions, names)
+    values = keepout_values(masks)
+    labels, count = keepout_components(values == 100)
     members: dict[int, list[str]] = {n: [] for n in range(1, count + 1)}
     for name, mask in masks.items():
         for number in np.unique(labels[mask]).tolist():
@@ -437,7 +456,6 @@ def write_keepout_mask(yaml_path: PathLike, grid: Grid, regions: Any,
         if len(inside) > 1:
             logger.warning("keepout mask %s: regions %s touch and form one zone %r", out, ", ".join(inside),
                            table[number])
-    values = np.where(union, 100, 0).astype(np.uint8)
     image_path = _write_mask(out, mask_values_to_pixels(values), grid)
     names_path = out.with_name(out.stem + NAMES_SUFFIX)
     names_path.write_text(yaml.safe_dump({"names": table}, sort_keys=False, allow_unicode=True), encoding="utf-8")
