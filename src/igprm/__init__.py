@@ -18,6 +18,7 @@ from igprm.errors import (
     ParameterError,
     PointError,
     RegionError,
+    RouteGraphError,
 )
 from igprm.grid import Grid
 from igprm.lazy import lazy_getattr
@@ -49,6 +50,8 @@ _LAZY = {
     "load_map_roadmap": "igprm.dropin",
     "write_path": "igprm.exports",
     "write_nav2_mask": "igprm.exports",
+    "export_route_graph": "igprm.integrations.nav2_route",
+    "load_route_graph": "igprm.integrations.nav2_route",
     "Scene": "igprm.envs.base",
     "load_regions": "igprm.regions",
     "Regions": "igprm.regions",
@@ -58,7 +61,7 @@ _LAZY = {
 __all__ = [
     "AmbiguousInstructionError", "CostMapError", "DatasetError", "Grid", "IgprmError",
     "InstructionError", "IrrelevantInstructionError", "MapError", "ModelError", "ParameterError",
-    "PointError", "RegionError", "__version__", *_LAZY,
+    "PointError", "RegionError", "RouteGraphError", "__version__", *_LAZY,
 ]
 
 

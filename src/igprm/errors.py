@@ -45,6 +45,11 @@ class RegionError(IgprmError):
     names clash, or a place name is unknown."""
 
 
+class RouteGraphError(IgprmError):
+    """A route graph file (Nav2 Route Server GeoJSON) is malformed: no nodes or edges, a
+    missing, duplicate or out-of-range id, an edge naming a missing node, a bad cost."""
+
+
 class IrrelevantInstructionError(InstructionError):
     """An instruction does not look like anything the model was trained on (its relevance
     score is below the calibrated threshold; see :mod:`igprm.understanding.relevance`).
