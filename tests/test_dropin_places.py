@@ -7,7 +7,8 @@ import pytest
 
 from igprm import Grid
 from igprm.dropin import build_map_roadmap, plan_on_map
-from igprm.dropin.places import PlaceRequest, order_via, place_request, via_point, visits
+from igprm.costs.places import PlaceRequest, place_request
+from igprm.dropin.places import order_via, via_point, visits
 from igprm.errors import RegionError
 from igprm.reading.reader import read
 from igprm.regions import regions_from_masks
@@ -171,7 +172,7 @@ def test_cli_plan_with_regions_writes_keepout_and_geojson(tmp_path, fixture, cap
     code = main(["plan", "--map", str(tmp_path / "m.yaml"), "--regions", str(tmp_path / "rooms.yaml"),
                  "--instruction", "please stay out of the kitchen", "--start", f"{s[0]},{s[1]}",
                  "--goal", f"{g[0]},{g[1]}", "--planner", "astar", "--cost-source", "expert",
-                 "--keepout", str(tmp_path / "keepout.yaml"), "--regions-geojson", str(tmp_path / "r.geojson")])
+                 "--keepout", str(tmp_path / "keepout.yaml"), "--regions-geojson", str(tmp_path / "r.geojson"), "--json"])
     out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert code == 0 and out["places"]["avoided"] == ["kitchen"]
     keep = load_map(tmp_path / "keepout.yaml")

@@ -17,7 +17,6 @@ from igprm.envs.building import (
     STEP_MARGIN_M,
     WALL_MARGIN_M,
     building_cost,
-    expert_cost_for_grid,
     key_weights,
     sample_keys,
 )
@@ -122,10 +121,15 @@ def test_fields_combine_by_union(key):
     assert np.array_equal(building_cost(occ, res, reading, layers), building_cost(occ, res, key, layers))
 
 
-def test_expert_cost_for_grid_uses_resolution_and_layers():
+def test_expert_cost_source_uses_resolution_and_layers():
+    from igprm.costs import ExpertCost, make_request
+    from igprm.resample import Resampling
+
     occ, steps, _ = room_with_steps(0.05)
     grid = Grid(occ, 0.05, layers={"step_height": steps, "unknown": np.zeros(occ.shape, np.float32)})
-    got = expert_cost_for_grid(grid, {"pace": "careful", "robot": "wheeled"})
+    request = make_request("wheeled robot, carefully")
+    assert request.reading.fields() == {"passage": None, "pace": "careful", "robot": "wheeled"}
+    got = ExpertCost().cost(grid, request, Resampling())
     assert np.array_equal(got, building_cost(occ, 0.05, "careful+wheeled", {"step_height": steps}))
     assert got.shape == occ.shape
 

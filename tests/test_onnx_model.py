@@ -27,7 +27,7 @@ from igprm.model.export import (
 )
 from igprm.model.onnxrt import OnnxCostNet, onnxruntime_available
 from igprm.model.resolve import model_identity as model_fingerprint
-from igprm.resample import predict_cost
+from igprm.costs import LearnedCost, make_request
 
 pytestmark = pytest.mark.skipif(not onnxruntime_available(), reason="onnxruntime is not installed")
 
@@ -112,8 +112,9 @@ def test_bundled_onnx_predicts_like_torch_and_describes_the_same_model(name):
 def test_tiled_prediction_over_a_map_larger_than_the_tile_matches_torch(name):
     ref, fast = _pair(name)
     grid = _random_grid(ref, 130, 150, 7)  # 3 x 4 windows
-    a = predict_cost(ref, grid, SENTENCES[1], tile=80, margin=16)
-    b = predict_cost(fast, grid, SENTENCES[1], tile=80, margin=16)
+    request = make_request(SENTENCES[1])
+    a = LearnedCost(ref, tile=80, margin=16).cost(grid, request)
+    b = LearnedCost(fast, tile=80, margin=16).cost(grid, request)
     assert a.shape == b.shape == (130, 150)
     np.testing.assert_allclose(b, a, atol=1e-4)
 

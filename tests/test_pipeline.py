@@ -38,10 +38,10 @@ from igprm.resample import (
     cost_to_working,
     model_scale,
     node_count,
-    predict_cost,
     resample_grid,
-    tile_windows,
 )
+from igprm.costs import LearnedCost, make_request
+from igprm.costs.tiling import predict_tiled, tile_windows
 
 from fakes import seeded_embedder
 
@@ -207,8 +207,10 @@ class LocalModel:
     def __init__(self):
         self.shapes = []
 
-    def embed(self, text):
-        return np.full((1, 3), 0.25, dtype=np.float32)
+    def map_channels(self, grid):
+        from igprm.model.channels import grid_channels
+
+        return grid_channels(grid, self.layer_names)
 
     def predict_embedded(self, maps, emb):
         self.shapes.append(maps.shape[-2:])
@@ -219,21 +221,25 @@ class LocalModel:
 def test_tiled_prediction_equals_whole_map_prediction_for_a_local_model():
     rng = np.random.default_rng(3)
     grid = Grid(rng.random((150, 230)) < 0.2, layers={"step_height": rng.random((150, 230)) * 0.2})
-    whole = predict_cost(LocalModel(), grid, "go", tile=512)
+    emb = np.full(3, 0.25, dtype=np.float32)
+    whole = predict_tiled(LocalModel(), grid, emb, tile=512)
     tiled_model = LocalModel()
-    tiled = predict_cost(tiled_model, grid, "go", tile=64, margin=4)
+    tiled = predict_tiled(tiled_model, grid, emb, tile=64, margin=4)
     assert len(tiled_model.shapes) > 4 and max(max(s) for s in tiled_model.shapes) <= 64
     assert np.allclose(tiled, whole, atol=1e-6)
 
 
 def test_one_window_prediction_equals_costmodel_predict(model):
     rng = np.random.default_rng(4)
-    grid = Grid(rng.random((40, 50)) < 0.2, layers={"step_height": (rng.random((40, 50)) < 0.1) * 0.5})
-    assert np.allclose(predict_cost(model, grid, "hug the walls"), model.predict(grid, "hug the walls"))
+    # a grid at the model's working scale: CostModel.predict resamples others to it first
+    grid = Grid(rng.random((40, 50)) < 0.2, model.pixel_scale,
+                layers={"step_height": (rng.random((40, 50)) < 0.1) * 0.5})
+    source = LearnedCost(model)
+    assert np.allclose(source.cost(grid, make_request("hug the walls")), model.predict(grid, "hug the walls"))
     # A map without the model's step layer reads it as zeros.
-    bare = Grid(grid.occupancy)
+    bare = Grid(grid.occupancy, model.pixel_scale)
     zeros = grid.with_layers({"step_height": np.zeros((40, 50))})
-    assert np.allclose(predict_cost(model, bare, "go"), model.predict(zeros, "go"))
+    assert np.allclose(source.cost(bare, make_request("go")), model.predict(zeros, "go"))
 
 
 # ------------------------------------------------------------------ planning on real maps
@@ -391,7 +397,7 @@ def test_plan_command_writes_nav_msgs_path_and_nav2_mask(tmp_path, capsys, build
     out, mask = tmp_path / "path.yaml", tmp_path / "mask.yaml"
     code, stdout, _ = _run(capsys, "plan", "--map", building, "--start=-2.5,10", "--goal", "8.5,2.5",
                            "--instruction", "keep to the middle", "--model", checkpoint, "--out", out,
-                           "--nav2-mask", mask, "--plot", tmp_path / "plot.png")
+                           "--nav2-mask", mask, "--plot", tmp_path / "plot.png", "--json")
     assert code == 0
     summary = json.loads(stdout.strip().splitlines()[-1])
     assert summary["success"] and summary["coordinates"] == "world"
@@ -421,7 +427,7 @@ def test_plan_command_geojson_and_pixels(tmp_path, capsys, building, checkpoint)
     out = tmp_path / "path.out"
     code, stdout, _ = _run(capsys, "plan", "--map", building, "--pixels", "--start", "10.5,20.5", "--goal",
                            "220.5,160.5", "--instruction", "go", "--model", checkpoint, "--out", out,
-                           "--format", "geojson")
+                           "--format", "geojson", "--json")
     assert code == 0
     summary = json.loads(stdout.strip().splitlines()[-1])
     assert summary["coordinates"] == "pixels"
@@ -434,6 +440,9 @@ def test_plan_command_geojson_and_pixels(tmp_path, capsys, building, checkpoint)
 def test_plan_command_exit_codes(tmp_path, capsys):
     closed = save_map(Grid(two_rooms(door=False), 0.25), tmp_path / "closed.yaml")
     code, stdout, _ = _run(capsys, "plan", "--map", closed, "--planner", "prm", "--start", "2,2", "--goal", "18,2")
+    assert code == 3 and len(stdout.strip().splitlines()) == 1 and stdout.startswith("no path")
+    code, stdout, _ = _run(capsys, "plan", "--map", closed, "--planner", "prm", "--start", "2,2", "--goal", "18,2",
+                           "--json")
     assert code == 3
     assert json.loads(stdout.strip().splitlines()[-1])["message"].startswith("no path")
     code, _, err = _run(capsys, "plan", "--map", closed, "--planner", "prm", "--start", "10.2,7", "--goal", "18,2")

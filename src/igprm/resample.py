@@ -1,5 +1,6 @@
 """Maps at the model's working pixel scale: integer resampling, cost maps back to the
-original resolution, tiled cost prediction, and the roadmap size by free area.
+original resolution, and the roadmap size by free area (tiled prediction of a working map
+is :mod:`igprm.costs.tiling`).
 
 Working scale
     A model works best on maps whose pixels have the size of its training maps' pixels
@@ -25,15 +26,6 @@ Resampling (:class:`Resampling`)
     original map under the exact closed-cell collision rule (:mod:`igprm.planning.collision`).
     Extra float layers (e.g. ``step_height``) take the block maximum, or are repeated.
 
-Tiled prediction (:func:`predict_cost`)
-    The network is fully convolutional; a working map larger than ``tile`` px on a side is
-    cut into windows of at most ``tile x tile`` px, each predicted alone, and only each
-    window's core (the window minus at least ``margin`` px of context on the sides that
-    face other windows) is kept. Windows start on the network's pooling grid
-    (``size_multiple``), so where the receptive field fits in the margin the tiles
-    reproduce the whole-map prediction. Memory is bounded by one window whatever the map
-    size.
-
 Roadmap size (:func:`node_count`)
     ``nodes = clip(round(density * free working pixels), MIN_NODES, MAX_NODES)`` with the
     default density :data:`DEFAULT_NODE_DENSITY` = 0.2 node per free working pixel (the
@@ -56,9 +48,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from tqdm.auto import tqdm
 
-from igprm.errors import ModelError, ParameterError
+from igprm.errors import ParameterError
 from igprm.grid import Grid
 
 logger = logging.getLogger(__name__)
@@ -71,8 +62,6 @@ DEFAULT_NODE_DENSITY = 0.2
 MAX_NODES_PER_M2 = 3.2
 #: Fewest and most roadmap nodes the density rule gives.
 MIN_NODES, MAX_NODES = 300, 20000
-#: Largest window side (working px) predicted in one pass, and the context dropped per side.
-DEFAULT_TILE, DEFAULT_MARGIN = 512, 48
 
 
 @dataclass(frozen=True)
@@ -246,90 +235,3 @@ def node_count(free_pixels: int, density: float | None = None, *, resolution: fl
     if not (math.isfinite(d) and d > 0):
         raise ParameterError(f"density must be a positive number of nodes per free working px, got {density!r}")
     return int(min(max(round(d * int(free_pixels)), minimum), maximum))
-
-
-# ------------------------------------------------------------------ tiled prediction
-def tile_windows(size: int, tile: int, margin: int, align: int = 1) -> list[tuple[int, int, int, int]]:
-    """Windows along one axis of ``size`` px: ``(win_start, win_stop, core_start, core_stop)``.
-
-    The cores partition ``[0, size)``; each window is its core plus at least ``margin`` px
-    of context on each side that has any, and at most ``tile`` px long. Window starts are
-    multiples of ``align`` (the network's pooling grid, so that a window sees the map as
-    the whole-map pass does). One window when ``size <= tile``.
-    """
-    if size <= tile:
-        return [(0, size, 0, size)]
-    lead = -(-margin // align) * align          # context before a core, rounded up to the grid
-    core = (tile - lead - margin) // align * align
-    if core < align:
-        raise ParameterError(f"tile {tile} leaves no core for margin {margin} at alignment {align}")
-    out = []
-    for c0 in range(0, size, core):
-        c1 = min(c0 + core, size)
-        out.append((max(0, c0 - lead), min(size, c1 + margin), c0, c1))
-    return out
-
-
-def check_tiling(tile: Any, margin: Any) -> tuple[int, int]:
-    """Validate ``tile`` (>= 32 px) and ``margin`` (>= 0, ``tile - 2 margin >= 16``)."""
-    for name, v, lo in (("tile", tile, 32), ("margin", margin, 0)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
-            raise ParameterError(f"{name} must be an integer >= {lo} px, got {v!r}")
-    if tile - 2 * margin < 16:
-        raise ParameterError(f"tile ({tile}) must exceed twice the margin ({margin}) by at least 16 px")
-    return int(tile), int(margin)
-
-
-def map_input(model: Any, grid: Grid) -> np.ndarray:
-    """float32 (1 + C, H, W) network map channels of ``grid`` for ``model``: the model's own
-    rule (:meth:`igprm.CostModel.map_channels`), else :func:`igprm.model.channels.grid_channels`
-    with missing layers as zeros; a layer the map lacks is logged."""
-    if hasattr(model, "map_channels"):
-        out, missing = model.map_channels(grid)
-    else:
-        from igprm.model.channels import grid_channels
-
-        out, missing = grid_channels(grid, tuple(getattr(model, "layer_names", ())), missing="zeros")
-    if missing:
-        logger.info("map has no layer(s) %s; the model reads them as 0", ", ".join(missing))
-    return out
-
-
-def predict_cost(model: Any, grid: Grid, instruction: str, *, tile: int = DEFAULT_TILE,
-                 margin: int = DEFAULT_MARGIN, progress: bool = False) -> np.ndarray:
-    """Cost map float32 (H, W) in [0, 1] of ``grid`` (already at working scale) under
-    ``instruction``, predicted in windows (module docstring).
-
-    ``model`` needs ``layer_names``, ``embed(text) -> (1, d)`` and
-    ``predict_embedded(maps (N, C, h, w), embeddings (N, d)) -> (N, h, w)`` (as
-    :class:`igprm.CostModel` has).
-
-    Raises:
-        InstructionError: empty or non-string instruction (from the embedder).
-        ModelError: the model returns the wrong shape or values outside [0, 1].
-    """
-    tile, margin = check_tiling(tile, margin)
-    emb = np.asarray(model.embed(instruction), dtype=np.float32).reshape(1, -1)
-    maps = map_input(model, grid)
-    h, w = grid.shape
-    align = int(getattr(getattr(model, "net", None), "size_multiple", 1) or 1)
-    rows, cols = tile_windows(h, tile, margin, align), tile_windows(w, tile, margin, align)
-    if len(rows) * len(cols) == 1:
-        out = np.asarray(model.predict_embedded(maps[None], emb))
-        if out.shape != (1, h, w):
-            raise ModelError(f"model returned shape {out.shape} for a {h}x{w} map")
-        out = out[0]
-    else:
-        out = np.empty((h, w), dtype=np.float32)
-        windows = [(r, c) for r in rows for c in cols]
-        for (r0, r1, cr0, cr1), (c0, c1, cc0, cc1) in tqdm(windows, desc="predict tiles", unit="tile",
-                                                            disable=not progress):
-            piece = np.asarray(model.predict_embedded(maps[None, :, r0:r1, c0:c1], emb))
-            if piece.shape != (1, r1 - r0, c1 - c0):
-                raise ModelError(f"model returned shape {piece.shape} for a {r1 - r0}x{c1 - c0} window")
-            out[cr0:cr1, cc0:cc1] = piece[0, cr0 - r0:cr1 - r0, cc0 - c0:cc1 - c0]
-        logger.info("predicted %dx%d cost map in %d windows of <= %d px", w, h, len(windows), tile)
-    out = np.ascontiguousarray(out, dtype=np.float32)
-    if not np.all(np.isfinite(out)) or out.min() < 0 or out.max() > 1:
-        raise ModelError("the model predicted costs outside [0, 1] or non-finite costs")
-    return out

@@ -44,6 +44,8 @@ from typing import Any
 
 import numpy as np
 
+from igprm.envs import ENVS
+
 logger = logging.getLogger(__name__)
 
 #: The fixture wall: vertical, 2 px thick at column 31, narrow gap rows 12-14, wide gap rows 38-47.
@@ -75,14 +77,15 @@ def fixture_pass(intent: str, narrow_cost: float, wide_cost: float) -> bool:
     return cost[bad] >= 0.5 and cost[good] < 0.5
 
 
-def fixture_frac(model: Any) -> dict[str, Any]:
-    """``{"fixture_frac", "per_intent"}`` of a synthetic cost model (``predict_batch``) on the
-    unseen synthetic sentences."""
+def fixture_frac(model: Any, conditioning: str | None = None) -> dict[str, Any]:
+    """``{"fixture_frac", "per_intent"}`` of a synthetic cost model (``predict_batch`` with
+    ``conditioning``; None: the library default, the reading) on the unseen synthetic
+    sentences."""
     from igprm.instructions import load_corpus
 
     occ, masks = fixture_masks()
     unseen = load_corpus("synthetic").split("unseen")
-    costs = np.stack(model.predict_batch([occ] * len(unseen), [s.text for s in unseen]))
+    costs = np.stack(model.predict_batch([occ] * len(unseen), [s.text for s in unseen], conditioning=conditioning))
     per_gap = gap_costs(costs, masks)
     passed = np.array([fixture_pass(s.intent, per_gap["narrow"][i], per_gap["wide"][i])
                        for i, s in enumerate(unseen)])
@@ -155,7 +158,7 @@ def relevance_figures() -> dict[str, Any]:
     {env | "pooled": float}, "relevance_details": {env: measurements}}``."""
     from igprm.understanding.relevance import measure
 
-    details = {env: measure(env) for env in ("synthetic", "indoor")}
+    details = {env: measure(env) for env in ENVS}
     out: dict[str, Any] = {key: {} for key in ("relevance_precision", "relevance_recall",
                                                "ambiguous_recall", "clear_flagged_rate")}
     for env, m in details.items():
@@ -192,10 +195,10 @@ def relevance_ms(runs: int = 30) -> float:
 
 def reading_figures(runs: int = 50) -> dict[str, Any]:
     """The structured-reading keys of the result (see the module docstring) and their details."""
-    from igprm.reading.evaluate import paper_scores, reading_ms, reading_scores
+    from igprm.understanding.evaluate import paper_scores, reading_ms, reading_scores
 
     scores = reading_scores("unseen")
-    paper = {env: paper_scores(env, "ensemble") for env in ("synthetic", "indoor")}
+    paper = {env: paper_scores(env, "ensemble") for env in ENVS}
     neg_n = sum(p["negation_n"] for p in paper.values())
     neg_ok = sum(round(p["negation_acc"] * p["negation_n"]) for p in paper.values() if p["negation_n"])
     return {"reading_unseen_acc": scores["acc"], "reading_negation_acc": scores["negation_acc"],
@@ -224,7 +227,7 @@ def run(args: argparse.Namespace) -> int:
     result: dict[str, Any] = {}
     steps = tqdm(total=8, desc="bench instructions", disable=not sys.stderr.isatty())
     details = {}
-    for env in ("synthetic", "indoor"):
+    for env in ENVS:
         details[env] = readout(env)
         result[f"{env}_unseen_acc"] = details[env]["acc"]
         steps.update()
@@ -234,12 +237,10 @@ def run(args: argparse.Namespace) -> int:
     fixture = fixture_frac(model) if model is not None else None
     result["fixture_frac"] = None if fixture is None else fixture["fixture_frac"]
     result["fixture_per_intent"] = None if fixture is None else fixture["per_intent"]
-    if model is not None:  # the same network conditioned on the structured reading (the drop-in default)
-        from igprm.model.anchored import condition
-
-        anchored = fixture_frac(condition(model, "reading"))
-        result["fixture_frac_reading"] = anchored["fixture_frac"]
-        result["fixture_per_intent_reading"] = anchored["per_intent"]
+    if model is not None:  # the same network conditioned on the sentence's own embedding (the paper)
+        paper = fixture_frac(model, "sentence")
+        result["fixture_frac_sentence"] = paper["fixture_frac"]
+        result["fixture_per_intent_sentence"] = paper["per_intent"]
     steps.update()
     result["embed_ms"] = embed_ms(args.runs)
     steps.update()

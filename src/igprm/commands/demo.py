@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from typing import Any
 from pathlib import Path
 
 from igprm.support import to_jsonable, write_json
@@ -42,15 +43,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from igprm.envs.base import generate_scene
     from igprm.grid import Grid
-    from igprm.model.anchored import condition
     from igprm.model.costmodel import CostModel
     from igprm.planning.roadmap import build_roadmap
     from igprm.viz import figure_plans
 
     panels, summary = [], []
     for env, scene_seed, instructions in DEMO_CASES:
-        base = CostModel.pretrained(env, runtime="auto")
-        model = condition(base, "reading")  # as the drop-in planner conditions the paper's models
+        model = CostModel.pretrained(env, runtime="auto")  # conditioned on the reading, as the planner is
         scene = generate_scene(env, scene_seed)
         # A generated crop is a sample of the training distribution: it is at the model's
         # working scale by construction.
@@ -59,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
             cost = model.predict(grid, text)
             roadmap = build_roadmap(grid.occupancy, cost, nodes=args.nodes, seed=args.seed)
             result = roadmap.query(scene.start, scene.goal)
-            understood = _understood(env, text)
+            understood = _understood(model, text)
             label = f" -> {understood['intent']}" if understood else ""
             panels.append(dict(occupancy=grid.occupancy, cost=cost, roadmap_points=roadmap.points,
                                roadmap_edges=roadmap.edges, path=result.path if result.success else None,
@@ -103,14 +102,11 @@ def _map_row(seed: int, summary: list[dict]) -> list[dict]:
     return panels
 
 
-def _understood(env: str, text: str) -> dict:
-    """What ``text`` is read as: the structured reading and the paper intent of ``env``."""
-    from igprm.reading import read
-    from igprm.understanding.ensemble import paper_intent
-
-    reading = read(text)
-    intent, probabilities, source = paper_intent(reading, env)
-    return {"intent": intent, "probabilities": probabilities, "intent_source": source, "reading": reading.to_dict()}
+def _understood(model: Any, text: str) -> dict:
+    """What ``text`` is read as (the model's interpretation, the one the cost followed): the
+    intent, its probabilities and source, and the structured reading."""
+    doc = model.interpret(text).to_dict()
+    return {k: doc.get(k) for k in ("intent", "probabilities", "intent_source", "reading")}
 
 
 def _wrap(text: str, width: int = 38) -> str:

@@ -55,10 +55,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--methods", type=_names, default=["igprm", "prm", "oracle", "astar"],
                    help="comma-separated methods: igprm, prm, oracle, astar (all)")
     p.add_argument("--model", metavar="NAME|PATH", help="bundled model name or checkpoint (default: the env's)")
-    p.add_argument("--conditioning", choices=("sentence", "reading"), default="sentence",
-                   help="what a paper model is conditioned on: the sentence's embedding (default, the paper's "
-                        "protocol) or the prototype of the intent the structured reader gives "
-                        "(igprm.model.anchored, the drop-in planner's default)")
+    p.add_argument("--conditioning", choices=("sentence", "reading"), default=None,
+                   help="what the model is conditioned on: for the paper's models the sentence's embedding "
+                        "(default: the paper's protocol, for its tables) or the prototype of the intent the "
+                        "structured reading gives (reading: the planner's default, igprm.costs.conditioning); "
+                        "the building model is conditioned on the reading only")
     p.add_argument("--instructions", metavar="FILE",
                    help="JSON {intent: [sentences]}: each instance gets a sentence of its intent (set 'custom')")
     p.add_argument("--seeds", type=_positive, default=3, help="roadmap seeds per instance (3)")
@@ -155,13 +156,8 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError("the sweep needs --env and --out (or name an action: figures, qualitative, ablation)")
     _set_threads(args.threads)
     data = _data_dir(args, args.env)
-    model = args.model
-    if getattr(args, "conditioning", "sentence") == "reading":
-        from igprm.experiments.inputs import load_model
-        from igprm.model.anchored import condition
-
-        model = condition(load_model(args.model, args.env)[0], "reading")
-    summary = evaluate(data, args.out, split=args.split, env=args.env, model=model, methods=args.methods,
+    summary = evaluate(data, args.out, split=args.split, env=args.env, model=args.model,
+                       conditioning=args.conditioning, methods=args.methods,
                        nodes=args.nodes, seeds=args.seeds,
                        instructions=args.instructions, jobs=args.jobs, scheduler=args.scheduler, seed=args.seed,
                        limit=args.limit, ci_method=args.ci, progress=not args.no_progress,

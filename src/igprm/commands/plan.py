@@ -1,10 +1,12 @@
 """``igprm plan``: one path on a real map that honours a sentence (or a cost map file).
 
 Start and goal are world metres for map_server YAML maps (``--pixels`` switches to pixels
-of the original map) and pixels for bare images and ``.npy`` arrays. Prints one JSON
-summary line; exit code 0 with a path, 3 when there is none, 1 for bad input (an
-instruction the relevance check refuses as unrelated or ambiguous included; ``--force``
-plans anyway).
+of the original map) and pixels for bare images and ``.npy`` arrays. Prints one human
+line (found or not, the length, the reading in words, the places kept out of and passed
+through, the files written); ``--json`` prints the full JSON summary instead and
+``--summary FILE`` writes it. Exit code 0 with a path, 3 when there is none, 1 for bad
+input (an instruction the relevance check refuses as unrelated or ambiguous included;
+``--force`` plans anyway).
 """
 
 from __future__ import annotations
@@ -27,7 +29,8 @@ PLANNERS = ("igprm", "prm", "astar")
 
 def add_map_arguments(p: argparse.ArgumentParser) -> None:
     """Arguments shared by ``plan`` and ``roadmap build``: map, cost source, roadmap size."""
-    from igprm.resample import DEFAULT_NODE_DENSITY, DEFAULT_TILE, MAX_NODES_PER_M2
+    from igprm.costs.tiling import DEFAULT_TILE
+    from igprm.resample import DEFAULT_NODE_DENSITY, MAX_NODES_PER_M2
 
     p.add_argument("--map", required=True, help="map file: map_server YAML, PNG/PGM image or .npy")
     p.add_argument("--instruction", help="the sentence the path should honour (cost map from --model)")
@@ -79,10 +82,15 @@ def add_output_arguments(p: argparse.ArgumentParser) -> None:
                    help="write the avoided regions as a Nav2 keepout filter mask (YAML + PGM)")
     p.add_argument("--regions-geojson", metavar="OUT.geojson",
                    help="write the regions and the path as GeoJSON")
-    p.add_argument("--plot", help="write a figure of map, cost, roadmap and path to this PNG")
+    p.add_argument("--route-graph", metavar="OUT.geojson",
+                   help="write the roadmap as a Nav2 Route Server graph (GeoJSON, directed edges with the "
+                        "sentence's cost; docs/nav2.md)")
+    p.add_argument("--plot", help="write a figure of the map, the places, the cost and the path to this PNG")
     p.add_argument("--summary", metavar="FILE.json",
-                   help="write the JSON summary printed on stdout (path.pixels, path.world, length, "
-                        "cost, roadmap nodes/edges, timings, interpretation) to this file too")
+                   help="write the JSON summary (path.pixels, path.world, length, cost, roadmap nodes/edges, "
+                        "timings, interpretation) to this file")
+    p.add_argument("--json", action="store_true",
+                   help="print the full JSON summary on stdout instead of one line")
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -105,6 +113,11 @@ def check_output_arguments(args: argparse.Namespace) -> None:
         value = getattr(args, flag, None)
         if value and not str(value).lower().endswith((".yaml", ".yml")):
             raise ParameterError(f"--{flag.replace('_', '-')} must name a .yaml file, got {value!r}")
+    route = getattr(args, "route_graph", None)
+    if route and not str(route).lower().endswith((".geojson", ".json")):
+        raise ParameterError(f"--route-graph must name a .geojson file, got {route!r}")
+    if route and getattr(args, "planner", None) == "astar":
+        raise ParameterError("--route-graph writes the roadmap, and planner 'astar' builds none")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -141,18 +154,59 @@ def layers_argument(args: argparse.Namespace) -> dict[str, str]:
 
 
 def report(result: Any, args: argparse.Namespace) -> int:
-    """Write the requested files, print the JSON summary; 0 with a path, 3 without."""
+    """Write the requested files, print one line (``--json``: the JSON summary); 0 with a
+    path, 3 without."""
     from igprm.dropin.outputs import write_outputs
 
     t0 = time.perf_counter()
     written = write_outputs(result, out=args.out, format=args.format, nav2_mask=args.nav2_mask, plot=args.plot,
                             keepout=getattr(args, "keepout", None),
                             regions_geojson=getattr(args, "regions_geojson", None))
+    graph = None
+    if getattr(args, "route_graph", None):
+        from igprm.integrations.nav2_route import export_route_graph
+
+        graph = export_route_graph(result.roadmap, args.route_graph)
+        written["route_graph"] = str(graph.path)
     if written:
         result.timings["write_ms"] = (time.perf_counter() - t0) * 1e3
     summary = result.summary()
     summary["files"] = written
+    if graph is not None:
+        summary["route_graph"] = graph.to_dict(pairs=False)
     if getattr(args, "summary", None):
         summary["files"]["summary"] = str(write_json(args.summary, summary))
-    print(json.dumps(to_jsonable(summary)))
+    if getattr(args, "json", False):
+        print(json.dumps(to_jsonable(summary)))
+    else:
+        print(plan_line(result, summary["files"], graph))
     return 0 if result.success else EXIT_NO_PATH
+
+
+#: Longest line ``igprm plan`` prints by default.
+MAX_LINE = 299
+
+
+def plan_line(result: Any, files: dict[str, str], graph: Any = None) -> str:
+    """One human line: found or not, the length (metres on map files), the reading in
+    words, what was kept out of and passed through, the files written; at most
+    :data:`MAX_LINE` characters."""
+    if result.success:
+        unit_px = result.roadmap.default_pixels
+        length = result.length_m / result.grid.resolution if unit_px else result.length_m
+        text = f"path found: {length:.1f} {'px' if unit_px else 'm'}"
+    else:
+        text = result.message if result.message.startswith("no path") else f"no path: {result.message}"
+    text += f"; read as {result.reading_words()}"
+    places = result.places or {}
+    if result.success and places.get("avoided"):
+        text += f"; kept out of {', '.join(places['avoided'])}"
+    if result.success and places.get("visited"):
+        text += f"; through {', '.join(places['visited'])}"
+    if result.notes:
+        text += f"; {len(result.notes)} note{'s' if len(result.notes) > 1 else ''} (--json)"
+    if files:
+        text += f"; wrote {', '.join(files.values())}"
+    if graph is not None:
+        text += f" (route graph {graph.nodes:,} nodes, {graph.edges:,} edges)"
+    return text if len(text) <= MAX_LINE else text[:MAX_LINE - 1] + "…"

@@ -21,21 +21,18 @@ from igprm.costmap import check_cost_map
 from igprm.dropin.inputs import check_map_size, default_pixels, load_planning_map, map_point
 from igprm.dropin.layers import with_layers
 from igprm.dropin.options import PlanOptions
-from igprm.dropin.places import PlaceRequest, blocked_grid, layout, place_request
+from igprm.costs.places import PlaceRequest
+from igprm.dropin.places import blocked_grid, layout
 from igprm.dropin.prepared import MapRoadmap
 from igprm.dropin.result import MapPlanResult
 from igprm.errors import MapError, ParameterError
 from igprm.grid import Grid
-from igprm.model.anchored import condition
-from igprm.model.resolve import model_identity, reads_fields, resolve_model
+from igprm.model.resolve import model_identity, resolve_model
 from igprm.planning.roadmap import build_roadmap, check_policy
-from igprm.reading.fields import INTENT_READINGS
 from igprm.resample import (
     choose_resampling,
     cost_to_working,
-    model_scale,
     node_count,
-    predict_cost,
     resample_grid,
 )
 
@@ -101,99 +98,80 @@ def _load_regions(regions: Any, grid: Grid) -> Any:
     raise ParameterError(f"regions must be a regions file or igprm.regions.Regions, got {type(regions).__name__}")
 
 
-#: A field read at least this confidently lets a paper model plan by the reading without the
-#: embedding relevance check; weaker cues alone (a load noun: "tea", "the tray") are judged.
-READ_CONFIDENCE = 0.85
+def cost_source_for(instruction: str | None, model: Any, cost: Any, grid: Grid, options: PlanOptions
+                    ) -> tuple[Any, str | None, str | None]:
+    """(:class:`~igprm.costs.CostSource`, model name, model fingerprint) of a request: the
+    given cost map, the expert rule of the reading (``cost_source="expert"``), or the
+    learned model (resolved by :func:`igprm.model.resolve.resolve_model`) conditioned as
+    ``options.conditioning`` says."""
+    from igprm.costs import ExpertCost, GivenCost, LearnedCost
+
+    if cost is not None:
+        from igprm.mapio import load_cost_map
+
+        if isinstance(cost, (str, os.PathLike)):
+            return GivenCost(load_cost_map(cost, grid.shape)), None, None
+        return GivenCost(check_cost_map(cost, grid.shape)), None, None
+    if instruction is None:
+        return None, None, None
+    if options.cost_source == "expert":
+        return ExpertCost(), None, None
+    cost_model, name = resolve_model(model)
+    return (LearnedCost(cost_model, options.conditioning, tile=options.tile, margin=options.margin,
+                        progress=options.progress), name, model_identity(cost_model))
 
 
-def read_clearly(reading: Any) -> bool:
-    """Whether the structured reading sets some field with confidence >= :data:`READ_CONFIDENCE`."""
-    if reading is None:
-        return False
-    conf = getattr(reading, "confidence", {}) or {}
-    return any(v is not None and conf.get(f, 0.0) >= READ_CONFIDENCE for f, v in reading.fields().items())
-
-
-def _field_notes(reading: Any, grid: Grid) -> list[str]:
-    """Plain sentences about reading fields the map cannot honour."""
-    notes = []
-    if getattr(reading, "robot", None) is not None and "step_height" not in grid.layers:
-        notes.append(f"robot {reading.robot}: the map has no step_height layer, so the robot type "
-                     "changes nothing (give --layer step_height=FILE)")
-    return notes
-
-
-def prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, model: Any, cost: Any,
+def prepare(grid: Grid, kind: str, label: str, instruction: Any, *, model: Any, cost: Any,
             options: PlanOptions, regions: Any = None, layers: Mapping[str, Any] | None = None,
             load_ms: float = 0.0) -> MapRoadmap:
-    """:func:`build_map_roadmap` on a loaded map (request checked by the caller)."""
-    from igprm.mapio import load_cost_map, map_hash
+    """:func:`build_map_roadmap` on a loaded map (request checked by the caller).
+
+    The sentence is read once (:func:`igprm.costs.make_request`, with the regions' place
+    names) unless ``instruction`` is a :class:`igprm.costs.Request` already; the cost
+    source's gate, its cost map and the reported interpretation all use that one reading.
+    """
+    from igprm.costs import Request, make_request
+    from igprm.mapio import map_hash
 
     opts = options
     t = time.perf_counter()
     grid = with_layers(grid, layers)
-    cost_orig = None
-    if cost is not None:
-        if isinstance(cost, (str, os.PathLike)):
-            cost_orig = load_cost_map(cost, grid.shape)
-        else:
-            cost_orig = check_cost_map(cost, grid.shape)
     place_set = _load_regions(regions, grid)
+    source, model_name, model_hash = cost_source_for(instruction, model, cost, grid, opts)
     timings = {"load_ms": load_ms + (time.perf_counter() - t) * 1e3}
 
-    cost_model, model_name, model_hash = None, None, None
-    scale = opts.scale
-    reading, request, notes = None, PlaceRequest(), []
+    request = None
     if instruction is not None:
-        from igprm.embed import check_instruction
-        from igprm.reading import read
-
-        instruction = check_instruction(instruction)
         t = time.perf_counter()
-        reading = read(instruction, places=place_set.place_names() if place_set is not None else None)
-        request = place_request(reading, place_set, instruction)
-        notes = _field_notes(reading, grid)
+        request = instruction if isinstance(instruction, Request) else \
+            make_request(instruction, regions=place_set, layers=grid.layers, force=opts.force)
         timings["read_ms"] = (time.perf_counter() - t) * 1e3
+    verdict = None
+    if source is not None:
         t = time.perf_counter()
-        cost_model, model_name = resolve_model(model)
-        model_hash = model_identity(cost_model)
-        cost_model = condition(cost_model, opts.conditioning)
-        timings["model_ms"] = (time.perf_counter() - t) * 1e3
-        if scale is None:
-            scale = model_scale(cost_model)
-    relevance = None
-    if cost_model is not None:
-        t = time.perf_counter()
-        relevance = _check_sentence(instruction, reading, cost_model, request,
-                                    opts.force or opts.cost_source == "expert")
+        verdict = source.gate(request)
         timings["relevance_ms"] = (time.perf_counter() - t) * 1e3
+    places = verdict.places if verdict is not None else PlaceRequest()
+    scale = opts.scale if opts.scale is not None else (source.scale if request is not None else None)
+
     t = time.perf_counter()
     rs = choose_resampling(grid.resolution, scale)
     check_map_size(rs.working_shape(grid.shape), f"{label} at the working scale")
     working = resample_grid(grid, rs)
-    work_cost = cost_to_working(cost_orig, rs) if cost_orig is not None else None
     timings["resample_ms"] = (time.perf_counter() - t) * 1e3
-    source = "cost map" if cost_orig is not None else None
-    if cost_model is not None:
+    work_cost = None
+    if source is not None:
         t = time.perf_counter()
-        if opts.cost_source == "expert":
-            from igprm.envs.building import expert_cost_for_grid
-
-            work_cost = expert_cost_for_grid(working, reading.fields())
-            source = "expert"
-        else:
-            work_cost = predict_cost(cost_model, working, instruction, tile=opts.tile, margin=opts.margin,
-                                     progress=opts.progress)
-            source = "model"
+        work_cost = source.cost(working, request, rs)
         timings["predict_ms"] = (time.perf_counter() - t) * 1e3
     interpretation = None
-    if cost_model is not None:
+    if request is not None:
         t = time.perf_counter()
-        interpretation = _interpretation(cost_model, instruction, reading, relevance)
+        interpretation = source.interpretation(request, verdict)
         timings["interpret_ms"] = (time.perf_counter() - t) * 1e3
 
     t = time.perf_counter()
-    layout_ = layout(request, place_set, grid) if not request.empty else None
+    layout_ = layout(places, place_set, grid) if not places.empty else None
     plan_grid, plan_working = grid, working
     if layout_ is not None and layout_.request.avoid:
         avoid = layout_.avoid_mask()
@@ -221,60 +199,13 @@ def prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, model
                 grid.resolution, working.width, working.height, working.resolution,
                 f"{n} nodes" if roadmap is not None else "grid A*")
     return MapRoadmap(grid=plan_grid, resampling=rs, cost=work_cost, roadmap=roadmap, planner=opts.planner,
-                      map_hash=map_hash(grid), instruction=instruction, model_name=model_name,
-                      model_hash=model_hash, cost_source=source, default_pixels=default_pixels(kind),
+                      map_hash=map_hash(grid), instruction=request.text if request is not None else None,
+                      model_name=model_name, model_hash=model_hash,
+                      cost_source=source.name if source is not None else None, default_pixels=default_pixels(kind),
                       seed=opts.seed, nodes=int(n) if roadmap is not None else 0, timings=timings,
                       working=plan_working, interpretation=interpretation, places=layout_, regions=place_set,
-                      base_grid=grid if plan_grid is not grid else None, refine=opts.refine, notes=notes)
-
-
-def _check_sentence(text: str, reading: Any, model: Any, request: PlaceRequest, force: bool) -> Any:
-    """Refuse a sentence the model cannot plan by, before any work (unless ``force``).
-
-    Every model: a field said both ways ("take the narrow gaps, stay in wide corridors") is
-    ambiguous. The paper's embedding-conditioned models also run their calibrated relevance
-    check (:func:`igprm.understanding.relevance.check_relevance`) on sentences the structured
-    reader finds no clear field in (:func:`read_clearly`) and that name no place: those are
-    refused as unrelated unless the embedding space knows them. Returns the relevance verdict
-    (None where none was run).
-    """
-    if reading is not None and reading.ambiguous and not force:
-        from igprm.errors import AmbiguousInstructionError
-
-        fields = ", ".join(reading.ambiguous)
-        raise AmbiguousInstructionError(f"instruction {text!r} asks for opposite things in {fields}; "
-                                        "say one (or plan anyway with --force / force=True)")
-    if reads_fields(model) or not hasattr(model, "interpret") or not request.empty or read_clearly(reading):
-        return None
-    from igprm.understanding.relevance import check_relevance
-
-    return check_relevance(text, model, force=force)
-
-
-def _interpretation(model: Any, text: str, reading: Any, relevance: Any) -> dict[str, Any]:
-    """What the model understood: the structured reading for every model; for the paper's
-    models also the intent derived from it (:func:`igprm.understanding.ensemble.paper_intent`:
-    the reading, the embedding readout deciding only unsaid fields; ``intent_source``
-    says which), the embedding readout's own guess (``embedding_intent``) and what the
-    network was conditioned on (``conditioning``)."""
-    out: dict[str, Any]
-    if hasattr(model, "interpret"):
-        out = dict(model.interpret(text).to_dict())
-    else:
-        out = {"text": text}
-    out["reading"] = reading.to_dict()
-    env = getattr(model, "env", None)
-    if not reads_fields(model) and env in INTENT_READINGS:
-        from igprm.understanding.ensemble import paper_intent
-
-        intent, probabilities, source = paper_intent(reading, env)
-        if "intent" in out:
-            out["embedding_intent"] = out["intent"]
-        out["intent"], out["probabilities"], out["intent_source"] = intent, probabilities, source
-        out["conditioning"] = getattr(model, "conditioning", "sentence")
-    if relevance is not None:
-        out["relevance"] = relevance.summary()
-    return out
+                      base_grid=grid if plan_grid is not grid else None, refine=opts.refine,
+                      notes=list(verdict.notes) if verdict is not None else [])
 
 
 def plan_on_map(map_path_or_grid: Any, start: Any, goal: Any, instruction: str | None = None, *,

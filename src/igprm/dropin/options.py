@@ -10,7 +10,8 @@ from typing import Any
 
 from igprm.errors import ParameterError
 from igprm.planning.api import PLANNERS
-from igprm.resample import DEFAULT_MARGIN, DEFAULT_TILE
+from igprm.costs.conditioning import CONDITIONINGS
+from igprm.costs.tiling import DEFAULT_MARGIN, DEFAULT_TILE
 
 #: Neighbours per roadmap node on real maps (docs/dropin.md measures the choice).
 DEFAULT_MAP_K = 20
@@ -40,10 +41,10 @@ class PlanOptions:
             exact rule for the reading, :mod:`igprm.envs.building`).
         refine: shortcut (and smooth) the path on the original map after the roadmap query
             (:func:`igprm.planning.smoothing.refine_path`).
-        conditioning: what the paper's sentence-embedding models are conditioned on:
-            "reading" (default: the prototype of the intent the structured reading gives,
-            :mod:`igprm.model.anchored`) or "sentence" (the sentence's own embedding, as in
-            the paper). The building model always reads the structured fields.
+        conditioning: what the cost network is conditioned on (:mod:`igprm.costs.conditioning`):
+            "reading" (default, every model: the cost follows the reading the result reports;
+            the building model's field code, the paper models' intent prototype) or
+            "sentence" (the sentence's own embedding, the paper's protocol; paper models only).
         strict_map: read map YAMLs as Nav2's map_server does, refusing a missing required
             key (False: fill map_server's defaults with a warning, docs/maps.md).
     """
@@ -66,8 +67,9 @@ class PlanOptions:
     def __post_init__(self) -> None:
         if self.planner not in PLANNERS:
             raise ParameterError(f"unknown planner {self.planner!r}; expected one of {', '.join(PLANNERS)}")
-        if self.conditioning not in ("reading", "sentence"):
-            raise ParameterError(f"unknown conditioning {self.conditioning!r}; expected reading or sentence")
+        if self.conditioning not in CONDITIONINGS:
+            raise ParameterError(f"unknown conditioning {self.conditioning!r}; expected one of "
+                                 f"{', '.join(CONDITIONINGS)}")
         if self.cost_source not in COST_SOURCES:
             raise ParameterError(f"unknown cost source {self.cost_source!r}; expected one of "
                                  f"{', '.join(COST_SOURCES)}")

@@ -20,72 +20,19 @@ from __future__ import annotations
 import itertools
 import logging
 import math
-import re
 from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Sequence
 
 import numpy as np
 
 from igprm.errors import PointError, RegionError
+from igprm.costs.places import PlaceRequest
 from igprm.grid import Grid
 
 logger = logging.getLogger(__name__)
 
 #: Most via regions ordered by trying every order (more keep the sentence's order).
 MAX_VIA = 5
-#: Words that make the sentence's order of via places binding.
-ORDER_WORDS = re.compile(r"\b(then|first|after(wards)?|before|next|finally|last(ly)?|followed by|"
-                         r"and then|on the way to|in that order|in order)\b", re.IGNORECASE)
-
-
-@dataclass(frozen=True)
-class PlaceRequest:
-    """The places a sentence names, resolved against a regions file.
-
-    Attributes:
-        avoid: canonical names of the regions to stay out of.
-        via: canonical names of the regions to pass through, in the sentence's order.
-        ordered: whether that order is binding (the sentence says one).
-    """
-
-    avoid: tuple[str, ...] = ()
-    via: tuple[str, ...] = ()
-    ordered: bool = False
-
-    @property
-    def empty(self) -> bool:
-        return not self.avoid and not self.via
-
-
-def place_request(reading: Any, regions: Any, text: str = "") -> PlaceRequest:
-    """The :class:`PlaceRequest` of a structured ``reading`` (its ``avoid``, ``via``,
-    ``unknown_places`` and ``place_spans``) against ``regions`` (an
-    :class:`igprm.regions.Regions` or None).
-
-    Raises:
-        RegionError: the sentence names a place the regions file lacks (the message names
-            it and lists the known names), or names places and no regions file was given.
-    """
-    avoid = tuple(getattr(reading, "avoid", ()) or ())
-    via = tuple(getattr(reading, "via", ()) or ())
-    unknown = tuple(getattr(reading, "unknown_places", ()) or ())
-    if regions is None:
-        named = avoid + via + unknown + tuple(getattr(reading, "place_spans", ()) or ())
-        if named:
-            raise RegionError(f"the sentence names places ({', '.join(dict.fromkeys(named))}); "
-                              "give a regions file (--regions FILE, regions=...) that defines them")
-        return PlaceRequest()
-    if unknown:
-        raise RegionError(f"unknown place{'s' if len(unknown) > 1 else ''} {', '.join(map(repr, unknown))}; "
-                          f"the regions file names {', '.join(regions.names)}")
-    avoid = tuple(regions.get(n).name for n in avoid)
-    via = tuple(regions.get(n).name for n in via)
-    both = sorted(set(avoid) & set(via))
-    if both:
-        raise RegionError(f"the sentence asks both to avoid and to pass through {', '.join(both)}")
-    return PlaceRequest(avoid, via, bool(ORDER_WORDS.search(text)) and len(via) > 1)
-
-
 def via_point(mask: np.ndarray, free: np.ndarray, name: str) -> np.ndarray:
     """The via point of a region: pixel point (x, y) at the centre of the free cell of
     ``mask`` farthest from obstacles and from the region's edge (ties: first in row-major

@@ -49,7 +49,14 @@ class ReadingEmbedder(Embedder):
         same vectors :meth:`embed` gives a sentence read that way."""
         if isinstance(keys, str):
             raise ModelError("embed_labels takes a sequence of reading keys, got one string")
-        if not len(keys):
-            return np.zeros((0, self.dim), dtype=np.float32)
-        codes = np.stack([reading_code(parse_reading_key(k)) for k in keys]).astype(np.float32)
-        return normalize_rows(codes, "reading labels")
+        return field_codes([parse_reading_key(k) for k in keys])
+
+
+def field_codes(fields: Sequence[Any]) -> np.ndarray:
+    """float32 (n, 9) unit rows: the code of each reading's categorical fields (a mapping or
+    an object with ``passage``/``pace``/``robot``), the vectors the building model is
+    trained and conditioned on."""
+    if not len(fields):
+        return np.zeros((0, CODE_DIM), dtype=np.float32)
+    codes = np.stack([reading_code(_fields(f)) for f in fields]).astype(np.float32)
+    return normalize_rows(codes, "reading labels")

@@ -231,11 +231,6 @@ def building_cost(occupancy: Any, resolution: float, fields: Any,
     return compose_cost(occ, masks, fields)
 
 
-def expert_cost_for_grid(grid: Any, fields: Any) -> np.ndarray:
-    """:func:`building_cost` of an :class:`igprm.Grid` (its resolution and layers)."""
-    return building_cost(grid.occupancy, grid.resolution, fields, grid.layers)
-
-
 def needs_step_layer(fields: Any) -> bool:
     """Whether the reading's cost depends on a ``step_height`` layer (pace careful)."""
     return reading_fields(fields)["pace"] == "careful"
@@ -380,6 +375,31 @@ def generate_scene(key: str, seed: int, maps: Sequence[SourceMap] | None, *,
         return Scene("building", crop_occ, ends[0], ends[1], layers={STEP_LAYER: height[win].copy()},
                      masks=crop_masks, tags=tags)
     raise DatasetError(f"no valid building window for reading {key!r} in {MAX_TRIES} draws (seed {seed})")
+
+
+def draw_scene(seed: int, maps: Sequence[SourceMap] | None = None, *, intent: str | None = None,
+               plans: bool = True) -> Any:
+    """:func:`generate_scene` for reading ``intent`` (None: the plain reading "none", whose
+    zero-cost region is the free space), the environment registry's generator call."""
+    return generate_scene("none" if intent is None else intent, seed, maps, plans=plans)
+
+
+#: Generator constants a dataset manifest records (:func:`manifest_params`).
+MANIFEST_CONSTANTS: tuple[str, ...] = (
+    "SCALE_M", "R_WIDE_M", "WALL_MARGIN_M", "CAREFUL_MARGIN_M", "STEP_MARGIN_M", "HIGH_STEP", "CROP",
+    "MIN_SEPARATION_M", "MIN_FREE_FRACTION", "PLAN_FRACTION", "REAL_STEP_PROB", "REAL_STEPS", "REAL_STEP_SIDE_M")
+
+
+def manifest_params() -> dict[str, Any]:
+    """``{constant name in lower case: value}`` of :data:`MANIFEST_CONSTANTS`, the floor-plan
+    generator's constants (``floorplan``) and ``pixel_scale_m``."""
+    from igprm.envs import floorplan
+
+    out: dict[str, Any] = {k.lower(): globals()[k] for k in MANIFEST_CONSTANTS}
+    out["floorplan"] = {k.lower(): getattr(floorplan, k) for k in dir(floorplan)
+                        if k.isupper() and not k.startswith("_")}
+    out["pixel_scale_m"] = SCALE_M
+    return out
 
 
 def expert_cost(scene: Any, key: str) -> np.ndarray:

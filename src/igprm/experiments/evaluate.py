@@ -29,7 +29,7 @@ from typing import Any, Iterator, Mapping, Sequence
 import numpy as np
 
 from igprm.dataset import DatasetSplit, data_hash, load_dataset
-from igprm.envs import INTENTS, check_env
+from igprm.envs import INTENTS, check_env, env_spec
 from igprm.envs.base import child_seed
 from igprm.errors import DatasetError, ParameterError
 from igprm.experiments import rows as rowio
@@ -72,8 +72,20 @@ def _check_nodes(nodes: Sequence[int]) -> tuple[int, ...]:
     return out
 
 
+def paper_protocol(model: Any, conditioning: str | None) -> str:
+    """The conditioning an evaluation runs with: ``conditioning`` when given, else the
+    paper's protocol ("sentence") where the model supports it, else its default."""
+    from igprm.costs.conditioning import declared_conditionings
+
+    if conditioning is not None:
+        model.conditioning(conditioning)  # refuses one the model does not support
+        return conditioning
+    supported = declared_conditionings(model.data)
+    return "sentence" if "sentence" in supported else next(iter(supported))
+
+
 def _predict(model: Any, split: DatasetSplit, indices: Sequence[int], texts: Sequence[str],
-             progress: bool) -> tuple[dict[int, np.ndarray], dict[int, float]]:
+             progress: bool, conditioning: str | None = None) -> tuple[dict[int, np.ndarray], dict[int, float]]:
     """Predicted cost and amortised milliseconds per instance, in chunks of PREDICT_CHUNK."""
     from tqdm import tqdm
 
@@ -84,7 +96,8 @@ def _predict(model: Any, split: DatasetSplit, indices: Sequence[int], texts: Seq
         for start in range(0, len(indices), PREDICT_CHUNK):
             chunk = list(indices[start:start + PREDICT_CHUNK])
             t0 = time.perf_counter()
-            out = model.predict_batch([instance_grid(split, i, scale) for i in chunk], [texts[i] for i in chunk])
+            out = model.predict_batch([instance_grid(split, i, scale) for i in chunk], [texts[i] for i in chunk],
+                                      conditioning=conditioning)
             each = (time.perf_counter() - t0) * 1e3 / len(chunk)
             for i, cost in zip(chunk, out):
                 costs[i], ms[i] = cost, each
@@ -135,7 +148,7 @@ def _sentences(ds: DatasetSplit, instructions: str | Path | Mapping[str, Sequenc
         if unknown:
             raise DatasetError(f"{source}: unknown intent(s) {', '.join(map(repr, unknown))} for {ds.env!r}")
     else:
-        mapping, source = load_instruction_file(instructions, ds.env), str(instructions)
+        mapping, source = load_instruction_file(instructions, ds.env, INTENTS[ds.env]), str(instructions)
     texts = custom_instructions(ds, mapping, seed, source)
     return texts, {"source": source, "intents": {k: len(v) for k, v in mapping.items()}}
 
@@ -173,7 +186,7 @@ def _queries(ds: DatasetSplit, n: int, texts: Sequence[str], custom: bool, metho
 
 
 def evaluate(data: str | Path | DatasetSplit, out: str | Path, *, split: str = "test", env: str | None = None,
-             model: Any = None,
+             model: Any = None, conditioning: str | None = None,
              methods: Sequence[str] = DEFAULT_METHODS, nodes: Sequence[int] = DEFAULT_NODES,
              seeds: int = DEFAULT_SEEDS, instructions: str | Path | Mapping[str, Sequence[str]] | None = None,
              jobs: int = 1, scheduler: str | None = None, seed: int = 0, limit: int | None = None,
@@ -187,6 +200,10 @@ def evaluate(data: str | Path | DatasetSplit, out: str | Path, *, split: str = "
         env: when given, the environment the data must be of.
         model: a CostModel, a checkpoint path or a bundled name (default: the bundled model
             of the data's environment); only loaded when igprm or astar runs.
+        conditioning: what the model is conditioned on ("reading", "sentence"); None: the
+            paper's protocol, the sentence, for models that support it (the paper tables),
+            else the model's default (the building model: the reading). The summary's
+            ``model.conditioning`` records it.
         methods: some of igprm, prm, oracle, astar.
         nodes: roadmap node counts (each >= 2).
         seeds: roadmap seeds K per instance (A* runs once).
@@ -228,16 +245,20 @@ def evaluate(data: str | Path | DatasetSplit, out: str | Path, *, split: str = "
     keys = {m: sweep_keys(m, node_list) for m in methods}
     needs_model = any(m in USES_MODEL for m in methods)
     cost_model, model_info = load_model(model, env) if needs_model else (None, None)
+    if cost_model is not None:
+        conditioning = paper_protocol(cost_model, conditioning)
+        model_info["conditioning"] = conditioning
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     cache = rowio.RowCache(folder)
     todo, wanted = _queries(ds, n, texts, custom, methods, keys, seeds, seed, cache,
                             {"data": dhash, "split": ds.split, "planner": planner_settings()},
-                            None if model_info is None else model_info["fingerprint"])
+                            None if model_info is None else f"{model_info['fingerprint']}:{conditioning}")
     logger.info("%d of %d instances have queries to run (%d rows cached)", len(todo), n, len(cache))
 
     predict_idx = [inst.index for inst in todo if any(t.method in USES_MODEL for t, _ in inst.tasks)]
-    costs, predict_ms = _predict(cost_model, ds, predict_idx, texts, progress) if predict_idx else ({}, {})
+    costs, predict_ms = _predict(cost_model, ds, predict_idx, texts, progress, conditioning) \
+        if predict_idx else ({}, {})
     problems = [Problem(inst.key, ds.occupancy[inst.index], ds.expert_cost[inst.index], ds.start[inst.index],
                         ds.goal[inst.index], ds.gt_path[inst.index], costs.get(inst.index)) for inst in todo]
     task_lists = [[t for t, _ in inst.tasks] for inst in todo]
@@ -263,7 +284,8 @@ def evaluate(data: str | Path | DatasetSplit, out: str | Path, *, split: str = "
 
     from igprm.experiments.timing import machine_info
 
-    sets = summ.instruction_sets(custom, env in ("indoor", "building"), readings=env == "building")
+    spec = env_spec(env)
+    sets = summ.instruction_sets(custom, spec.held_out, readings=spec.reading_keys)
     result = {
         "format": FORMAT, "format_version": FORMAT_VERSION, "env": env, "split": ds.split,
         "methods": list(methods), "nodes": {m: [str(k) for k in keys[m]] for m in methods},

@@ -82,7 +82,6 @@ def load_model(model: Any, env: str) -> tuple[Any, dict[str, Any]]:
         "sha256": None if path is None else file_sha256(path), "fingerprint": model_identity(obj),
         "backbone": obj.config.get("backbone"), "backbone_kwargs": obj.config.get("backbone_kwargs"),
         "embed_dim": obj.embed_dim, "embedder": obj.embedder_name, "env": obj.env,
-        "conditioning": getattr(obj, "conditioning", "sentence"),
         "train_data_hash": obj.data.get("data_hash"), "corpus": obj.data.get("corpus"),
         "training": {k: obj.training.get(k) for k in ("epochs", "epochs_done", "best_epoch", "val_loss", "seed")},
     }

@@ -30,7 +30,6 @@ import numpy as np
 from igprm.errors import ModelError
 from igprm.grid import Grid
 from igprm.model.checkpoint import check_compatible, from_storable, network_fingerprint
-from igprm.model.resolve import reads_fields
 
 if TYPE_CHECKING:
     import torch
@@ -320,8 +319,23 @@ class CostModel:
         items = [check_instruction(texts)] if isinstance(texts, str) else check_instructions(texts)
         if not items:
             return np.zeros((0, self.embed_dim), dtype=np.float32)
-        raw = np.asarray(self.embedder.embed(items), dtype=np.float32)
-        return np.asarray(self.projection.apply(raw), dtype=np.float32)
+        return self.project(self.embedder.embed(items))
+
+    def project(self, raw: np.ndarray) -> np.ndarray:
+        """float32 (n, embed_dim): the model's projection of raw embedder vectors (n, dim)."""
+        return np.asarray(self.projection.apply(np.asarray(raw, dtype=np.float32)), dtype=np.float32)
+
+    def conditioning(self, option: str | None = None) -> Any:
+        """The :class:`~igprm.costs.conditioning.Conditioning` of ``option`` ("reading",
+        "sentence"; None: the default, "reading" for every bundled model), as this model's
+        config declares (:func:`igprm.costs.conditioning.declared_conditionings`).
+
+        Raises:
+            ModelError: an option the model does not support.
+        """
+        from igprm.costs.conditioning import conditioning_for
+
+        return conditioning_for(self.data, option)
 
     # ------------------------------------------------------------------ prediction
     @property
@@ -346,11 +360,7 @@ class CostModel:
         out, absent = self.map_channels(grid)
         if absent:
             logger.info("grid has no layer(s) %s; the model reads them as 0", ", ".join(absent))
-        if self.data.get("pixel_scale_source") == "manifest":
-            ratio = grid.resolution / self.pixel_scale
-            if abs(math.log(ratio)) > math.log(SCALE_TOLERANCE):
-                logger.warning("grid resolution %.4g m/px differs from the model's training scale %.4g m/px;"
-                               " resample the map first for reliable costs", grid.resolution, self.pixel_scale)
+        self._check_scale(grid)
         return out
 
     def predict_embedded(self, maps: np.ndarray, embeddings: np.ndarray) -> np.ndarray:
@@ -374,45 +384,57 @@ class CostModel:
             cost = torch.sigmoid(self.net(x, e))[:, 0]
         return np.ascontiguousarray(cost.float().cpu().numpy(), dtype=np.float32)
 
-    def predict(self, grid: Grid | np.ndarray, instruction: str) -> np.ndarray:
-        """Cost map float32 (H, W) in [0, 1] (1 = avoid) for ``grid`` under ``instruction``.
+    def predict(self, grid: Grid | np.ndarray, instruction: str, *, places: Any = None,
+                conditioning: str | None = None) -> np.ndarray:
+        """Cost map float32 (H, W) in [0, 1] (1 = avoid) for ``grid`` under ``instruction``:
+        the cost :func:`igprm.plan_on_map` plans by for the same map, sentence and places.
+
+        The sentence is read once (:func:`igprm.costs.make_request`, with the names of
+        ``places``) and the network conditioned on that reading
+        (:class:`igprm.costs.LearnedCost`); a :class:`~igprm.grid.Grid` is resampled by an
+        integer factor to the model's working scale (:func:`igprm.resample.model_scale`),
+        predicted in tiles and returned at the grid's own resolution and shape. A bare
+        occupancy array is taken to be at the model's working scale already. A layer the
+        map lacks (``step_height``) reads as zeros.
 
         Args:
-            grid: a :class:`~igprm.grid.Grid` (carrying the model's extra layers, e.g.
-                ``step_height`` for indoor models) or a bool occupancy array (H, W).
+            grid: a :class:`~igprm.grid.Grid` or a bool occupancy array (H, W).
             instruction: a non-empty sentence.
-
-        A reading-conditioned model (the building model, ``data.condition == "label"``)
-        works on any map: a :class:`~igprm.grid.Grid` is resampled by an integer factor to
-        the model's pixel scale (:mod:`igprm.resample`), predicted in tiles, and the cost
-        returned at the grid's own resolution and shape; a missing ``step_height`` layer is
-        read as flat floor.
+            places: the named places the sentence may name: a regions file,
+                :class:`igprm.regions.Regions`, or a mapping name -> aliases.
+            conditioning: "reading" (default), or "sentence" (the paper's protocol: the
+                sentence's own embedding; paper models only).
 
         Raises:
-            ModelError: the grid's layers differ from the model's.
+            ModelError: an unsupported conditioning, or layers that cannot be read.
             InstructionError: empty or non-string instruction.
             MapError: a malformed occupancy array.
         """
-        from igprm.embed import check_instruction
+        from igprm.costs import LearnedCost, make_request
+        from igprm.resample import choose_resampling, cost_to_original, resample_grid
 
-        text = check_instruction(instruction)
-        if reads_fields(self) and isinstance(grid, Grid):
-            return self._predict_at_scale(grid, text)
-        maps = self._map_input(grid)[None]
-        return self.predict_embedded(maps, self.embed(text))[0]
+        bare = not isinstance(grid, Grid)
+        g = Grid(np.asarray(grid)) if bare else grid
+        request = make_request(instruction, regions=_places(places, g), layers=g.layers)
+        source = LearnedCost(self, conditioning)
+        rs = choose_resampling(g.resolution, None if bare else source.scale)
+        working = resample_grid(g, rs)
+        self._check_scale(working)
+        return cost_to_original(source.cost(working, request, rs), rs, g.shape)
 
-    def _predict_at_scale(self, grid: Grid, text: str) -> np.ndarray:
-        """:meth:`predict` of a reading-conditioned model: resample, tile, back (docstring there)."""
-        from igprm.resample import choose_resampling, cost_to_original, predict_cost, resample_grid
+    def _check_scale(self, grid: Grid) -> None:
+        """Warn when ``grid`` is far from the model's recorded training scale."""
+        if self.data.get("pixel_scale_source") == "manifest":
+            ratio = grid.resolution / self.pixel_scale
+            if abs(math.log(ratio)) > math.log(SCALE_TOLERANCE):
+                logger.warning("grid resolution %.4g m/px differs from the model's training scale %.4g m/px;"
+                               " resample the map first for reliable costs", grid.resolution, self.pixel_scale)
 
-        rs = choose_resampling(grid.resolution, self.pixel_scale)
-        working = resample_grid(grid, rs)
-        self.map_channels(working)  # checks the layers the model reads
-        cost = predict_cost(self, working, text)
-        return cost_to_original(cost, rs, grid.shape)
-
-    def predict_batch(self, grids: Sequence[Grid | np.ndarray], instructions: Sequence[str]) -> list[np.ndarray]:
-        """Cost maps for pairs ``(grids[i], instructions[i])``: a list of float32 (H_i, W_i).
+    def predict_batch(self, grids: Sequence[Grid | np.ndarray], instructions: Sequence[str], *,
+                      conditioning: str | None = None) -> list[np.ndarray]:
+        """Cost maps for pairs ``(grids[i], instructions[i])``: a list of float32 (H_i, W_i),
+        each grid at its own pixels (dataset instances at the model's scale), each sentence
+        read once and conditioned as ``conditioning`` says (as :meth:`predict`).
 
         Maps of the same shape are predicted together, up to ``PREDICT_CHUNK`` at a time.
         """
@@ -421,8 +443,11 @@ class CostModel:
         grids, instructions = list(grids), list(instructions)
         if len(grids) != len(instructions):
             raise ModelError(f"predict_batch got {len(grids)} grids but {len(instructions)} instructions")
+        from igprm.costs import make_request
+
+        source = self.conditioning(conditioning)
         maps = [self._map_input(g) for g in grids]
-        emb = self.embed(instructions) if instructions else np.zeros((0, self.embed_dim), np.float32)
+        emb = source.vectors(self, [make_request(t) for t in instructions])
         out: list[np.ndarray | None] = [None] * len(maps)
         groups: dict[tuple[int, ...], list[int]] = {}
         for i, m in enumerate(maps):
@@ -436,52 +461,46 @@ class CostModel:
         return out  # type: ignore[return-value]
 
     # ------------------------------------------------------------------ understanding
-    def interpret(self, text: str) -> Any:
-        """What ``text`` is understood as, read from the same embedding the network sees.
-
-        Returns an :class:`igprm.understanding.reader.Interpretation`: the understood
-        intent, a probability per intent and the nearest training sentence with its cosine
-        similarity (``.to_dict()`` gives plain JSON). The logic lives in
-        :mod:`igprm.understanding.api`.
+    def interpret(self, text: str, *, places: Any = None, conditioning: str | None = None) -> "CostInterpretation":
+        """What ``text`` is understood as, exactly as :func:`igprm.plan_on_map` reports it for
+        the same sentence and places: the structured reading, the intent the network is
+        conditioned on (``intent``, ``conditioning``) and, for the paper's
+        sentence-embedding models, the embedding readout (``embedding_intent``,
+        probabilities, nearest training sentence). ``.to_dict()`` gives plain JSON.
 
         Raises:
             InstructionError: empty, non-string or over-long text.
-            ModelError: the model records no environment.
+            ModelError: an unsupported conditioning, or a paper model that records no
+                environment.
         """
-        if reads_fields(self):  # conditioned on the structured reading
-            return read_structured(text)
-        from igprm.understanding.api import interpret_with
+        from igprm.costs import LearnedCost, make_request
 
-        return interpret_with(self.embedder, self.env, text)
+        request = make_request(text, regions=_places(places, None))
+        return CostInterpretation(request.text, LearnedCost(self, conditioning).interpretation(request) or {})
 
 
-class StructuredInterpretation:
-    """What a reading-conditioned model (the building model) understands: the structured
-    reading of :func:`igprm.reading.read` (``reading``) and its fields as plain JSON."""
+class CostInterpretation:
+    """What a cost model understands of one sentence (:meth:`CostModel.interpret`):
+    ``text``, ``intent``, ``reading`` (the structured reading as plain JSON) and
+    :meth:`to_dict` (the whole interpretation)."""
 
-    def __init__(self, text: str, reading: Any) -> None:
+    def __init__(self, text: str, doc: Mapping[str, Any]) -> None:
         self.text = text
-        self.reading = reading
+        self._doc = dict(doc)
+        self.intent = self._doc.get("intent")
+        self.reading = self._doc.get("reading")
 
     def to_dict(self) -> dict[str, Any]:
-        """{"text", "intent", "reading"}: intent is the reading key ("wide+careful")."""
-        from igprm.reading.fields import FIELDS, reading_key
-
-        r = self.reading
-        if hasattr(r, "to_dict"):
-            fields = dict(r.to_dict())
-        elif isinstance(r, Mapping):
-            fields = dict(r)
-        else:
-            fields = {f: getattr(r, f, None) for f in FIELDS}
-        return {"text": self.text, "intent": reading_key(fields), "reading": fields}
+        return dict(self._doc)
 
 
-def read_structured(text: str) -> StructuredInterpretation:
-    """:class:`StructuredInterpretation` of ``text`` (InstructionError for bad text;
-    ModelError when the structured reader is not installed)."""
-    from igprm.embed import check_instruction
-    from igprm.embed.reading import _reader
+def _places(places: Any, grid: Grid | None) -> Any:
+    """A regions file read into :class:`igprm.regions.Regions` (on ``grid`` when given);
+    Regions, a mapping name -> aliases or None as they are."""
+    import os
 
-    checked = check_instruction(text)
-    return StructuredInterpretation(checked, _reader()(checked))
+    if isinstance(places, (str, os.PathLike)):
+        from igprm.regions import load_regions
+
+        return load_regions(places, grid)
+    return places

@@ -1,6 +1,7 @@
-"""The work behind ``POST /api/plan``: check the request, read each instruction (relevance
-and "understood as"), prepare or reuse the roadmap of (map, instruction, model, nodes,
-seed), query it, and turn the result into JSON for the page.
+"""The work behind ``POST /api/plan``: check the request, prepare or reuse the roadmap of
+(map, instruction, model, nodes, seed, regions) through the drop-in planner, whose one gate
+(:mod:`igprm.costs.gating`) reads each instruction once and refuses it or reports what it
+was understood as, query it, and turn the result into JSON for the page.
 
 Everything here is blocking (torch, numpy, scipy); the app runs it in worker threads.
 """
@@ -16,9 +17,9 @@ from typing import Any
 import numpy as np
 
 from igprm.envs import ENVS, INTENTS
-from igprm.errors import IgprmError, InstructionError
+from igprm.errors import AmbiguousInstructionError, IgprmError, InstructionError, IrrelevantInstructionError
 from igprm.serve.http_errors import ApiError, from_library_error
-from igprm.serve.lru import BuildCache, LRUStore
+from igprm.serve.lru import BuildCache
 from igprm.serve.maps import MapEntry, MapStore
 from igprm.serve.results import ResultStore, StoredResult
 from igprm.serve.settings import Settings
@@ -29,10 +30,6 @@ logger = logging.getLogger(__name__)
 EXAMPLES_PER_INTENT = 3
 #: Digits kept in drawn coordinates (pixels).
 DRAW_DIGITS = 2
-#: Relevance verdicts kept, keyed by (instruction, model).
-VERDICT_CACHE = 1024
-
-
 @dataclass(frozen=True)
 class Prepared:
     """A cached roadmap (:class:`~igprm.dropin.MapRoadmap`), its drawing JSON, and the
@@ -123,7 +120,6 @@ class PlanEngine:
         self.roadmaps: BuildCache[tuple[Any, ...], Any] = BuildCache(settings.roadmap_cache)
         self._model_lock = threading.Lock()
         self._warm: set[str] = set()
-        self._verdicts: LRUStore[tuple[str, str], Any] = LRUStore(VERDICT_CACHE)
 
     # ------------------------------------------------------------------ models
     def check_model(self, name: str) -> str:
@@ -151,31 +147,15 @@ class PlanEngine:
         """The model a request names, else the one that suits its map."""
         return self.check_model(query.model if query.model is not None else entry.model)
 
-    # ------------------------------------------------------------------ relevance
-    def relevance(self, text: str, model: str) -> Any | None:
-        """The relevance verdict of ``text`` under the cost model ``model``, judged by the
-        reader of that model's embedder, as the drop-in planner's own check does: None for
-        the building model and for sentences the structured reader reads a field in (they
-        plan by their reading, :func:`igprm.dropin.build.read_clearly`); kept per (text, model)."""
-        from igprm.dropin.build import read_clearly
-        from igprm.model.resolve import reads_fields
-        from igprm.understanding import relevance as api
-
-        from igprm.reading import read
-
-        if reads_fields(self.model(model)) or read_clearly(read(text)):
-            return None  # planned by its reading (as the drop-in planner does); only ambiguity refuses
-        verdict = self._verdicts.get((text, model))
-        if verdict is None:
-            verdict = api.assess_relevance(text, model=self.model(model))
-            self._verdicts.put((text, model), verdict)
-        return verdict
-
-    def _refusal(self, rel: Any, text: str, index: int) -> ApiError:
-        info = _relevance_dict(rel)
-        return ApiError(422, "instruction_refused", str(info.get("message") or f"instruction {text!r} refused"),
-                        verdict=info.get("verdict"), closest_intents=list(info.get("closest_intents") or []),
-                        relevance=info, instruction=text, index=index)
+    # ------------------------------------------------------------------ refusals
+    def _refusal(self, exc: InstructionError, text: str, index: int) -> ApiError:
+        """422 ``instruction_refused`` for a sentence the gate refused, with its relevance
+        verdict (closest intents) where the gate ran one."""
+        rel = getattr(exc, "relevance", None)
+        info = _relevance_dict(rel) if rel is not None else {}
+        return ApiError(422, "instruction_refused", str(exc), verdict=info.get("verdict"),
+                        closest_intents=list(info.get("closest_intents") or []), relevance=info or None,
+                        instruction=text, index=index)
 
     # ------------------------------------------------------------------ planning
     def prepare(self, entry: MapEntry, text: str, model_name: str, nodes: int | None, seed: int,
@@ -226,14 +206,7 @@ class PlanEngine:
                 except InstructionError as exc:
                     where = f"instruction {i + 1}: " if len(query.instructions) > 1 else ""
                     raise from_library_error(InstructionError(f"{where}{exc}"), index=i) from None
-            verdicts = []
-            for i, text in enumerate(texts):
-                rel = None if query.regions is not None else self.relevance(text, model_name)
-                if rel is not None and not rel.ok and not query.force:
-                    raise self._refusal(rel, text, i)
-                verdicts.append(rel)
-            out = [self._plan_one(entry, text, rel, model_name, query, start, goal, i)
-                   for i, (text, rel) in enumerate(zip(texts, verdicts))]
+            out = [self._plan_one(entry, text, model_name, query, start, goal, i) for i, text in enumerate(texts)]
         except IgprmError as exc:
             raise from_library_error(exc) from None
         return {"map": entry.to_dict(), "model": model_name, "seed": query.seed, "nodes": query.nodes,
@@ -242,20 +215,17 @@ class PlanEngine:
                 "goal": {"pixels": goal.tolist(), "world": grid.pixel_to_world(goal).tolist()},
                 "results": out, "server_ms": round((time.perf_counter() - t0) * 1e3, 3)}
 
-    def _plan_one(self, entry: MapEntry, text: str, rel: Any, model_name: str, query: PlanQuery,
+    def _plan_one(self, entry: MapEntry, text: str, model_name: str, query: PlanQuery,
                   start: np.ndarray, goal: np.ndarray, index: int) -> dict[str, Any]:
         try:
             prepared, hit, prep_ms = self.prepare(entry, text, model_name, query.nodes, query.seed, query.force,
                                                   query.regions, query.regions_id)
-        except InstructionError:  # the pipeline's own relevance refusal
-            rel = self.relevance(text, model_name)
-            if rel is not None and not rel.ok:
-                raise self._refusal(rel, text, index) from None
-            raise
+        except (IrrelevantInstructionError, AmbiguousInstructionError) as exc:  # the gate's refusal
+            raise self._refusal(exc, text, index) from None
         with prepared.lock:
             result = prepared.roadmap.query(start, goal, pixels=True)
         stored = self.results.add(entry.id, text, model_name, result)
-        return result_json(stored, rel, prepared.drawing, hit=hit, prepare_ms=prep_ms)
+        return result_json(stored, prepared.drawing, hit=hit, prepare_ms=prep_ms)
 
 
 def _thin(n: int, limit: int, seed: int = 0) -> np.ndarray:
@@ -283,21 +253,16 @@ def roadmap_json(map_roadmap: Any, max_edges: int) -> dict[str, Any]:
             "thinned": bool(len(node_idx) < len(pts) or len(edge_idx) < len(rm.edges))}
 
 
-def result_json(stored: StoredResult, relevance: Any, drawing: dict[str, Any], *, hit: bool,
-                prepare_ms: float) -> dict[str, Any]:
+def result_json(stored: StoredResult, drawing: dict[str, Any], *, hit: bool, prepare_ms: float) -> dict[str, Any]:
     """The JSON of one planned instruction (see docs/web.md); ``drawing`` is the
-    :func:`roadmap_json` of its roadmap (plain lists, added as they are)."""
+    :func:`roadmap_json` of its roadmap (plain lists, added as they are); ``relevance`` is
+    the gate's verdict where it ran one (the interpretation's)."""
     from igprm.support import to_jsonable
 
     result = stored.result
     summary = result.summary()
     interpretation = dict(summary.get("interpretation") or {}) or None
-    if relevance is not None:
-        rel = _relevance_dict(relevance)
-    else:  # the pipeline's own verdict, when it records one
-        rel = (interpretation or {}).get("relevance")
-    if interpretation is not None and interpretation.get("relevance") is None:
-        interpretation["relevance"] = rel
+    rel = (interpretation or {}).get("relevance")
     timings = dict(summary["timings"])
     timings["prepare_ms"] = round(prepare_ms, 3)
     out = to_jsonable({

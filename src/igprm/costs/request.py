@@ -1,0 +1,56 @@
+"""The one reading of a sentence per plan: :class:`Request`.
+
+Every entry point (the drop-in planner, the CLI, the web engine, ``CostModel.predict`` and
+``interpret``, evaluation) turns a sentence into a :class:`Request` with
+:func:`make_request` and hands that object on; the cost, the gate, the places and the
+result all see the same :class:`~igprm.reading.reader.Reading`. Nothing below reads the
+sentence again.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from igprm.reading.reader import Reading
+
+
+@dataclass(frozen=True)
+class Request:
+    """A sentence read once, with what it was read against.
+
+    Attributes:
+        text: the sentence (checked, surrounding whitespace removed).
+        reading: its structured reading, made with the place names of ``regions``.
+        regions: the named places (:class:`igprm.regions.Regions`) the sentence may name,
+            or None.
+        layers: names of the map layers present (``step_height``, ...), for notes about
+            fields the map cannot honour; empty when unknown.
+        force: plan even when the gate would refuse (ambiguity, irrelevance).
+    """
+
+    text: str
+    reading: Reading
+    regions: Any = None
+    layers: tuple[str, ...] = ()
+    force: bool = False
+
+    @property
+    def place_names(self) -> tuple[str, ...]:
+        """Canonical names of the known places (empty without regions)."""
+        return tuple(self.regions.names) if self.regions is not None else ()
+
+
+def make_request(text: str, *, regions: Any = None, layers: Any = (), force: bool = False) -> Request:
+    """Read ``text`` once (with the place names of ``regions``, an
+    :class:`igprm.regions.Regions` or None) into a :class:`Request`.
+
+    Raises:
+        InstructionError: an empty, whitespace-only, over-long or non-string sentence.
+    """
+    from igprm.embed.base import check_instruction
+    from igprm.reading import read
+
+    checked = check_instruction(text)
+    reading = read(checked, places=regions.place_names() if regions is not None else None)
+    return Request(checked, reading, regions, tuple(sorted(str(n) for n in layers)), bool(force))
