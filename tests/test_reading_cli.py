@@ -12,9 +12,9 @@ import pytest
 from igprm import cli
 from igprm.errors import DatasetError
 from igprm.instructions.corpus import normalise, token_jaccard
-from igprm.instructions.readings import load_reading_corpus, parse_reading_corpus
+from igprm.reading.corpus import load_reading_corpus, parse_reading_corpus
 from igprm.reading import read
-from igprm.reading.evaluate import reading_scores
+from igprm.understanding.evaluate import reading_scores
 
 ROOT = Path(__file__).resolve().parents[1]
 

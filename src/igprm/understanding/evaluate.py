@@ -1,7 +1,8 @@
 """Measured accuracy of the reader: structured readings on the reading corpora and paper
-intents on the paper corpora's unseen splits (the table in docs/reading.md).
+intents on the paper corpora's unseen splits (the table in docs/reading.md). It sits in
+the understanding layer because the paper-intent figures use the embedding reader.
 
-    .venv/bin/python -m igprm.reading.evaluate            # prints the table
+    .venv/bin/python -m igprm.understanding.evaluate            # prints the table
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ import statistics
 import time
 from typing import Any, Sequence
 
+from igprm.envs import ENVS
 from igprm.reading.grammar import DETERMINERS
 from igprm.reading.reader import Reading, read
 
@@ -48,7 +50,7 @@ def read_gold(sentence: Any, places: Any) -> Reading:
 def reading_scores(split: str = "unseen") -> dict[str, Any]:
     """``{"acc", "negation_acc", "composite_acc", "typo_acc", "places_acc", "n", ...,
     "misses": [text, ...]}`` of the reader on the reading corpus ``split``."""
-    from igprm.instructions.readings import load_reading_corpus
+    from igprm.reading.corpus import load_reading_corpus
 
     corpus = load_reading_corpus(split)
     rows = corpus.split(split)
@@ -71,8 +73,8 @@ def paper_scores(env: str, variant: str = "ensemble") -> dict[str, Any]:
     """Paper-intent accuracy of ``variant`` ("reader", "embedding", "ensemble") on the
     extended corpus's unseen split of ``env``: ``{"acc", "negation_acc", "n", "fallback_share"}``."""
     from igprm.instructions import load_corpus
-    from igprm.understanding.ensemble import VARIANTS, paper_intent
     from igprm.reading.intents import intent_of
+    from igprm.understanding.ensemble import VARIANTS, paper_intent
 
     if variant not in VARIANTS:
         from igprm.errors import ParameterError
@@ -116,7 +118,7 @@ def table() -> dict[str, Any]:
 
     out: dict[str, Any] = {"reading_unseen": reading_scores("unseen"), "reading_seen": reading_scores("seen")}
     for variant in VARIANTS:
-        out[variant] = {env: paper_scores(env, variant) for env in ("synthetic", "indoor")}
+        out[variant] = {env: paper_scores(env, variant) for env in ENVS}
     out["reading_ms"] = reading_ms()
     return out
 
