@@ -8,15 +8,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from igprm.bench.effect import (
-    clearance_held,
-    crosses,
-    effect_statistic,
-    far_pairs,
-    path_clearance,
-    synthetic_steps,
-)
+from igprm.bench.effect import clearance_held, crosses, effect_statistic, path_clearance
 from igprm.envs.building import clearance_m
+from igprm.experiments.wholemaps import far_pairs, synthetic_steps
 from igprm.grid import Grid
 
 

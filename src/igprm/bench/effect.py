@@ -1,9 +1,9 @@
 """``igprm bench effect``: does the sentence change the path on whole real maps?
 
 For each bundled building (one map per building by default) the benchmark draws ``--pairs``
-far-apart start/goal pairs (free cells with at least :data:`START_CLEARANCE_M` clearance in
-the largest free region, at least ``max(MIN_PAIR_M, PAIR_FRACTION x the region's extent)``
-apart) and plans every pair with each wide-passage and each rapid sentence through the
+far-apart start/goal pairs (:func:`igprm.experiments.wholemaps.far_pairs`: free cells with at
+least ``START_CLEARANCE_M`` clearance in the largest free region, at least
+``max(MIN_PAIR_M, PAIR_FRACTION x the region's extent)`` apart) and plans every pair with each wide-passage and each rapid sentence through the
 drop-in planner (:func:`igprm.dropin.build_map_roadmap` then ``query``: exactly what
 :func:`igprm.dropin.plan_on_map` runs, with one roadmap per map and sentence).
 
@@ -16,7 +16,7 @@ holds when
 * length: ``rapid_length <= 1.02 x wide_length``.
 
 With ``--steps`` the same maps get a seeded synthetic ``step_height`` layer (patches in open
-space, see :func:`synthetic_steps`) and each pair is planned with careful-wheeled and rapid
+space, see :func:`igprm.experiments.wholemaps.synthetic_steps`) and each pair is planned with careful-wheeled and rapid
 sentences: the careful path should cross no step cell.
 
 The last stdout line (``--json``) is one JSON object: ``clearance_held_frac``,
@@ -34,6 +34,8 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from igprm.experiments.wholemaps import far_pairs, synthetic_steps
+
 logger = logging.getLogger(__name__)
 
 WIDE_SENTENCES: tuple[str, ...] = ("Keep to the wide corridors.", "Stay in broad, open passages.",
@@ -47,10 +49,6 @@ DEFAULT_MAPS: tuple[str, ...] = ("avz", "cic", "rilo", "willow-full")
 CLEARANCE_FACTOR, CLEARANCE_MARGIN_M, LENGTH_FACTOR = 1.5, 0.2, 1.02
 TARGET_FRACTION = 0.85
 SAMPLE_M = 0.05
-START_CLEARANCE_M = 0.4
-MIN_PAIR_M, PAIR_FRACTION = 8.0, 0.35
-#: Synthetic steps: patches of this side (m) on cells with at least this clearance (m).
-STEP_SIDE_M, STEP_CLEARANCE_M, STEPS_PER_100M2 = (0.5, 1.0), 1.5, 4.0
 
 
 #: Rounding allowance (m) of the comparisons, so 0.1 + 0.2 m counts as 0.3 m.
@@ -118,52 +116,6 @@ def crosses(path_world: np.ndarray, grid: Any, mask: np.ndarray) -> bool:
     rows = np.clip(np.floor(px[:, 1]).astype(int), 0, mask.shape[0] - 1)
     cols = np.clip(np.floor(px[:, 0]).astype(int), 0, mask.shape[1] - 1)
     return bool(mask[rows, cols].any())
-
-
-def far_pairs(grid: Any, clearance: np.ndarray, n: int, rng: np.random.Generator) -> list[tuple[np.ndarray, np.ndarray]]:
-    """``n`` far-apart (start, goal) world points in the largest free region (module docstring)."""
-    from scipy import ndimage
-
-    free = ~grid.occupancy
-    labels, k = ndimage.label(free, structure=ndimage.generate_binary_structure(2, 1))
-    if k == 0:
-        return []
-    sizes = np.bincount(labels.ravel())
-    sizes[0] = 0
-    region = labels == int(sizes.argmax())
-    cells = np.argwhere(region & (clearance >= START_CLEARANCE_M))
-    if len(cells) < 2:
-        return []
-    extent = np.hypot(*(cells.max(0) - cells.min(0))) * grid.resolution
-    min_d = max(MIN_PAIR_M, PAIR_FRACTION * extent) / grid.resolution
-    out = []
-    for _ in range(50 * n):
-        if len(out) == n:
-            break
-        a, b = cells[rng.integers(len(cells))], cells[rng.integers(len(cells))]
-        if np.hypot(*(a - b)) >= min_d:
-            pa = grid.pixel_to_world(np.array([a[1] + 0.5, a[0] + 0.5]))
-            pb = grid.pixel_to_world(np.array([b[1] + 0.5, b[0] + 0.5]))
-            out.append((np.asarray(pa, dtype=np.float64), np.asarray(pb, dtype=np.float64)))
-    return out
-
-
-def synthetic_steps(grid: Any, clearance: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    """float32 step layer: square patches (side in :data:`STEP_SIDE_M`, low 0.5 or high 1.0)
-    centred on cells with at least :data:`STEP_CLEARANCE_M` clearance, about
-    :data:`STEPS_PER_100M2` per 100 m2 of free floor (so detours exist)."""
-    height = np.zeros(grid.shape, dtype=np.float32)
-    cand = np.argwhere(clearance >= STEP_CLEARANCE_M)
-    if len(cand) == 0:
-        return height
-    area = float((~grid.occupancy).sum()) * grid.resolution ** 2
-    for _ in range(max(1, int(round(area / 100 * STEPS_PER_100M2)))):
-        r, c = cand[rng.integers(len(cand))]
-        half = max(1, int(round(rng.uniform(*STEP_SIDE_M) / grid.resolution / 2)))
-        patch = (slice(max(r - half, 0), r + half), slice(max(c - half, 0), c + half))
-        height[patch] = 0.5 if rng.random() < 0.5 else 1.0
-    height[grid.occupancy] = 0
-    return height
 
 
 def _plan_all(grid: Any, text: str, model: Any, pairs: Sequence[tuple[np.ndarray, np.ndarray]], seed: int,

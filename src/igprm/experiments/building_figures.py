@@ -27,7 +27,7 @@ def expert_figure(out: str | Path, *, plan_seed: int = 3, map_name: str = "willo
                   keys: Sequence[str] = EXPERT_KEYS, step_seed: int = 0) -> Path:
     """Expert costs under ``keys`` on a procedural floor plan (row 1) and on a window
     (row0, col0, row1, col1 at 0.1 m/px) of a bundled map with synthetic steps (row 2)."""
-    from igprm.bench.effect import synthetic_steps
+    from igprm.experiments.wholemaps import synthetic_steps
     from igprm.envs.building import SCALE_M, building_cost, clearance_m, load_building_maps
     from igprm.envs.floorplan import generate_floorplan
     from igprm.grid import Grid
@@ -72,7 +72,7 @@ def effect_figure(out: str | Path, *, map_name: str = "willow-full", model: Any 
                   pair_seed: int = 0, seed: int = 0) -> Path:
     """Two panels on a whole bundled map: the learned cost of ``wide`` and of ``rapid``
     underneath, both paths (wide solid black, rapid dashed) over a far-apart pair."""
-    from igprm.bench.effect import far_pairs
+    from igprm.experiments.wholemaps import far_pairs
     from igprm.dropin import build_map_roadmap
     from igprm.envs.building import clearance_m
     from igprm.mapio import bundled_map_path, load_map
