@@ -51,7 +51,7 @@ from typing import Any, Iterator, Mapping, Sequence
 
 import numpy as np
 
-from igprm.envs import INTENTS, check_env
+from igprm.envs import ENVIRONMENTS, INTENTS, check_env, env_spec
 from igprm.envs.base import GT_NODES, Instance, child_seed, generate_instance
 from igprm.errors import DatasetError, IgprmError, ParameterError
 from igprm.hashing import file_sha256, json_sha256
@@ -64,10 +64,10 @@ FORMAT = "igprm-dataset"
 FORMAT_VERSION = 1
 MANIFEST = "manifest.json"
 #: Share of indoor test instances drawn from the held-out building(s).
-UNSEEN_BUILDING_FRACTION = 0.25
+UNSEEN_BUILDING_FRACTION = ENVIRONMENTS["indoor"].heldout_fraction
 #: Share of building test instances drawn from the held-out building(s) (the rest are new
 #: floor plans and seen buildings).
-BUILDING_HELDOUT_FRACTION = 0.5
+BUILDING_HELDOUT_FRACTION = ENVIRONMENTS["building"].heldout_fraction
 #: Instances per parallel task.
 CHUNK = 16
 _ZIP_DATE = (1980, 1, 1, 0, 0, 0)
@@ -156,19 +156,21 @@ def plan_split(env: str, split: str, n: int, seed: int, sentences: dict[tuple[st
     """The :class:`Spec` of every instance of one split.
 
     ``sentences``: {(intent, "seen"|"unseen"): [text, ...]}. ``unseen_buildings``: mark
-    ``round(UNSEEN_BUILDING_FRACTION * n)`` test instances as drawn from held-out buildings
-    (building: ``BUILDING_HELDOUT_FRACTION``).
+    ``round(heldout_fraction * n)`` test instances as drawn from held-out buildings (the
+    environment's :attr:`~igprm.envs.registry.EnvSpec.heldout_fraction`: indoor
+    ``UNSEEN_BUILDING_FRACTION``, building ``BUILDING_HELDOUT_FRACTION``).
 
-    Building: the reading keys are drawn by :func:`igprm.envs.building.sample_keys`
-    (weighted, every key at least once per split of >= 27), and a key without a sentence
-    of the wanted split is its own sentence ("wide+careful").
+    Building (:attr:`~igprm.envs.registry.EnvSpec.reading_keys`): the reading keys are
+    drawn by :func:`igprm.envs.building.sample_keys` (weighted, every key at least once per
+    split of >= 27), and a key without a sentence of the wanted split is its own sentence
+    ("wide+careful").
     """
+    spec = env_spec(env)
     k = SPLITS.index(split)
     rng = np.random.default_rng(np.random.SeedSequence(int(seed), spawn_key=(k, 0)))
-    if env == "building":
-        from igprm.envs.building import sample_keys
-
-        intents = np.array(sample_keys(n, rng), dtype=str)
+    drawn = spec.sample_intents(n, rng)
+    if drawn is not None:
+        intents = np.array(drawn, dtype=str)
     else:
         intents = rng.permutation(np.resize(np.array(INTENTS[env]), n)) if n else np.array([], dtype=str)
     if split == "test":
@@ -176,14 +178,13 @@ def plan_split(env: str, split: str, n: int, seed: int, sentences: dict[tuple[st
         isplit = rng.permutation(np.array(["seen"] * n_seen + ["unseen"] * (n - n_seen)))
     else:
         isplit = np.array(["seen"] * n)
-    frac = BUILDING_HELDOUT_FRACTION if env == "building" else UNSEEN_BUILDING_FRACTION
-    n_unseen_b = int(round(frac * n)) if (unseen_buildings and split == "test") else 0
+    n_unseen_b = int(round(spec.heldout_fraction * n)) if (unseen_buildings and split == "test") else 0
     ub = rng.permutation(np.arange(n) < n_unseen_b)
     specs = []
     for i in range(n):
         intent, sp = str(intents[i]), str(isplit[i])
         pool = sentences.get((intent, sp), [])
-        if not pool and env == "building":
+        if not pool and spec.reading_keys:
             pool = [intent]
         if not pool:
             raise DatasetError(f"the corpus has no {sp} sentence for intent {intent!r} of {env!r}")
@@ -193,17 +194,16 @@ def plan_split(env: str, split: str, n: int, seed: int, sentences: dict[tuple[st
 
 
 def _generate(env: str, specs: Sequence[Spec], seen_maps: Any, held_maps: Any) -> list[Instance]:
+    held_out = env_spec(env).held_out
     out = []
     for s in specs:
         maps = held_maps if s.unseen_building else seen_maps
         tags: dict[str, Any] = {"split": s.split, "index": s.index, "instruction_split": s.instruction_split}
-        extra: dict[str, Any] = {}
-        if env in ("indoor", "building"):
+        if held_out:
             tags["unseen_building"] = s.unseen_building
-        if env == "building":  # held-out buildings only from their maps, no floor plans
-            extra["plans"] = not s.unseen_building
+        # held-out buildings only from their maps, no floor plans (environments that draw none ignore it)
         out.append(generate_instance(env, s.intent, s.seed, instruction=s.instruction, maps=maps, tags=tags,
-                                     **extra))
+                                     plans=not s.unseen_building))
     return out
 
 
@@ -233,7 +233,7 @@ def _write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
 
 
 def _split_arrays(env: str, instances: Sequence[Instance]) -> dict[str, np.ndarray]:
-    names = ("step_height",) if env in ("indoor", "building") else ()
+    names = env_spec(env).layers
     if instances:
         h, w = instances[0].shape
     else:
@@ -260,31 +260,7 @@ def _split_arrays(env: str, instances: Sequence[Instance]) -> dict[str, np.ndarr
 
 def _params(env: str) -> dict[str, Any]:
     """Generator constants recorded in the manifest."""
-    if env == "synthetic":
-        from igprm.envs import synthetic as m
-
-        keys = ("SIZE", "WALL_THICKNESS", "MIN_WALLS", "MAX_WALLS", "NARROW_WIDTHS", "WIDE_WIDTHS",
-                "BORDER_CLEARANCE", "PARALLEL_CLEARANCE", "CROSS_CLEARANCE", "GAP_SEPARATION",
-                "EDGE_WALL", "PASSAGE_MARGIN", "CORNER_OFFSETS")
-    elif env == "building":
-        from igprm.envs import building as m  # type: ignore[no-redef]
-        from igprm.envs import floorplan
-
-        keys = ("SCALE_M", "R_WIDE_M", "WALL_MARGIN_M", "CAREFUL_MARGIN_M", "STEP_MARGIN_M", "HIGH_STEP",
-                "CROP", "MIN_SEPARATION_M", "MIN_FREE_FRACTION", "PLAN_FRACTION", "REAL_STEP_PROB",
-                "REAL_STEPS", "REAL_STEP_SIDE_M")
-        out = {k.lower(): getattr(m, k) for k in keys}
-        out["floorplan"] = {k.lower(): getattr(floorplan, k) for k in dir(floorplan)
-                            if k.isupper() and not k.startswith("_")}
-        out["pixel_scale_m"] = m.SCALE_M
-        out["gt_nodes"] = GT_NODES
-        return json.loads(json.dumps(out))
-    else:
-        from igprm.envs import indoor as m  # type: ignore[no-redef]
-
-        keys = ("SHORT_EDGE", "CROP", "N_STEPS", "STEP_SIZE", "STEP_HEIGHTS", "UNKNOWN_OBSTACLE_FRACTION",
-                "MIN_FREE_FRACTION", "MIN_REGION_FRACTION", "MIN_SEPARATION")
-    out = {k.lower(): getattr(m, k) for k in keys}
+    out = env_spec(env).manifest_params()
     out["gt_nodes"] = GT_NODES
     return json.loads(json.dumps(out))
 
@@ -297,7 +273,7 @@ def build_dataset(env: str, out: str | Path, *, seed: int = 0, counts: dict[str,
     """Generate a dataset of ``env`` into folder ``out`` and return its manifest.
 
     Args:
-        env: "synthetic" or "indoor".
+        env: an environment name (:data:`igprm.envs.ALL_ENVS`).
         out: output folder (created; existing split files and manifest are replaced).
         seed: integer >= 0; the same seed gives identical arrays.
         counts: instances per split, defaults ``{"train": 800, "val": 100, "test": 200}``.
@@ -313,16 +289,17 @@ def build_dataset(env: str, out: str | Path, *, seed: int = 0, counts: dict[str,
     from igprm import __version__
     from igprm.instructions.corpus import load_corpus
 
-    check_env(env)
+    spec = env_spec(env)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ParameterError(f"seed must be an integer >= 0, got {seed!r}")
     if isinstance(jobs, bool) or not isinstance(jobs, (int, np.integer)) or jobs == 0 or jobs < -1:
         raise ParameterError(f"jobs must be a positive integer or -1 (all cores), got {jobs!r}")
-    if env == "synthetic" and (maps is not None or holdout):
-        raise ParameterError("maps and holdout apply to the indoor and building environments only")
+    if spec.sources is None and (maps is not None or holdout):
+        cropping = [name for name, s in ENVIRONMENTS.items() if s.sources is not None]
+        raise ParameterError(f"maps and holdout apply to the {' and '.join(cropping)} environments only")
     n_per = _check_counts(counts)
     t0 = time.perf_counter()
-    if env == "building":
+    if spec.reading_keys:
         sentences, used = reading_sentences()
         corpus_info: dict[str, Any] = {"name": "reading" if used else "reading-keys", "files": used,
                                        "sentences": sum(len(v) for v in sentences.values())}
@@ -333,11 +310,10 @@ def build_dataset(env: str, out: str | Path, *, seed: int = 0, counts: dict[str,
 
     seen_maps = held_maps = None
     manifest_maps: dict[str, Any] = {}
-    if env in ("indoor", "building"):
-        from igprm.envs.building import load_building_maps
-        from igprm.envs.indoor import load_source_maps, split_buildings
+    if spec.sources is not None:
+        from igprm.envs.indoor import split_buildings
 
-        all_maps = (load_building_maps if env == "building" else load_source_maps)(maps)
+        all_maps = spec.load_sources(maps)
         seen_maps, held_maps = split_buildings(all_maps, holdout)
         manifest_maps = {
             "maps_folder": "bundled" if maps is None else str(Path(maps).resolve()),
@@ -348,7 +324,7 @@ def build_dataset(env: str, out: str | Path, *, seed: int = 0, counts: dict[str,
 
     specs = [s for split in SPLITS
              for s in plan_split(env, split, n_per[split], seed, sentences,
-                                 unseen_buildings=env in ("indoor", "building"))]
+                                 unseen_buildings=spec.held_out)]
     chunks = [specs[i:i + CHUNK] for i in range(0, len(specs), CHUNK)]
     bar = tqdm(total=len(specs), desc=f"{env} dataset", unit="inst", disable=not progress, file=sys.stderr)
     results: list[list[Instance]] = []

@@ -31,12 +31,14 @@ from igprm.support import print_json_line
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    from igprm.envs import ENVS
+
     p = subparsers.add_parser("instructions", help="diagnose or adapt instruction understanding")
     sub = p.add_subparsers(dest="action", metavar="ACTION")
     sub.required = True
 
     r = sub.add_parser("report", help="how every corpus sentence is understood")
-    r.add_argument("--env", required=True, choices=("synthetic", "indoor"))
+    r.add_argument("--env", required=True, choices=ENVS)
     r.add_argument("--model", help="bundled env name, reader .npz, cost-model .pt or embedder name "
                                    "(default: the bundled reader of --env)")
     r.add_argument("--corpus", default="extended", choices=("extended", "paper"),
@@ -47,7 +49,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     r.set_defaults(func=run_report)
 
     a = sub.add_parser("adapt", help="train an adapter and reader on the seen split")
-    a.add_argument("--env", required=True, choices=("synthetic", "indoor"))
+    a.add_argument("--env", required=True, choices=ENVS)
     a.add_argument("--out", required=True, help="folder for adapter.npz and reader.npz")
     a.add_argument("--corpus", default="extended", choices=("extended", "paper"))
     a.add_argument("--base", default="minilm", help="base encoder: minilm (default) or mpnet")
@@ -59,7 +61,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     a.set_defaults(func=run_adapt)
 
     c = sub.add_parser("calibrate", help="calibrate the relevance threshold and ambiguity flag")
-    c.add_argument("--env", required=True, choices=("synthetic", "indoor"))
+    c.add_argument("--env", required=True, choices=ENVS)
     c.add_argument("--model", help="reader .npz or cost-model .pt (default: the bundled reader of --env)")
     c.add_argument("--out", help="calibration JSON to write (default: the bundled relevance.json "
                                  "when calibrating the bundled reader)")
@@ -70,6 +72,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _report_reader(model: str | None, env: str, corpus: str):  # -> Reader
+    from igprm.commands.interpret import load_reader_arg
     from igprm.embed import registered_embedders
     from igprm.errors import ParameterError
     from igprm.understanding.api import load_reader, reader_for
@@ -81,18 +84,19 @@ def _report_reader(model: str | None, env: str, corpus: str):  # -> Reader
     is_embedder = not path.suffix and (model in registered_embedders() or ":" in model)
     if is_embedder:
         return reader_for(model, env) if corpus == "extended" else Reader.fit(env, model, corpus=corpus)
-    reader = load_reader(model)
+    reader = load_reader_arg(model)
     if reader.env != env:
         raise ParameterError(f"--model {model!r} reads {reader.env} instructions, not {env}")
     return reader
 
 
 def run_report(args: argparse.Namespace) -> int:
+    from igprm.envs import INTENTS
     from igprm.instructions import load_instruction_file
     from igprm.understanding.report import build_report
 
     reader = _report_reader(args.model, args.env, args.corpus)
-    extra = load_instruction_file(args.instructions, args.env) if args.instructions else None
+    extra = load_instruction_file(args.instructions, args.env, INTENTS[args.env]) if args.instructions else None
     report = build_report(reader, corpus=args.corpus, extra=extra,
                           extra_name=Path(args.instructions).name if args.instructions else "file")
     text = report.to_markdown()
@@ -139,12 +143,13 @@ def run_adapt(args: argparse.Namespace) -> int:
 
 
 def run_calibrate(args: argparse.Namespace) -> int:
+    from igprm.commands.interpret import load_reader_arg
     from igprm.errors import ParameterError
     from igprm.understanding.relevance import bundled_calibration_path, calibrate
 
-    model = args.model or args.env
     if args.out is None and args.model is not None:
         raise ParameterError("give --out FILE when calibrating another reader than the bundled one")
+    model = load_reader_arg(args.model) if args.model else args.env
     cal = calibrate(model, seed=args.seed, progress=True)
     if cal.env != args.env:
         raise ParameterError(f"--model {args.model!r} reads {cal.env} instructions, not {args.env}")

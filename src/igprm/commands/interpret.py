@@ -45,6 +45,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 def read_sentence_file(path: str | Path, env: str) -> tuple[list[str], list[str] | None]:
     """(sentences, expected intents or None) from a text file (one sentence a line, blank
     lines skipped) or a ``{intent: [sentences]}`` JSON file."""
+    from igprm.envs import INTENTS, check_env
     from igprm.errors import InstructionError
     from igprm.instructions import load_instruction_file
 
@@ -56,7 +57,7 @@ def read_sentence_file(path: str | Path, env: str) -> tuple[list[str], list[str]
     except (OSError, UnicodeDecodeError) as exc:
         raise InstructionError(f"{src}: cannot read file ({exc})") from None
     if content.lstrip().startswith("{"):
-        by_intent = load_instruction_file(src, env)
+        by_intent = load_instruction_file(src, env, INTENTS[check_env(env)])
         texts = [t for ts in by_intent.values() for t in ts]
         expected = [k for k, ts in by_intent.items() for _ in ts]
         return texts, expected
@@ -64,6 +65,25 @@ def read_sentence_file(path: str | Path, env: str) -> tuple[list[str], list[str]
     if not texts:
         raise InstructionError(f"{src}: no sentences")
     return texts, None
+
+
+def load_reader_arg(model: str):  # -> igprm.understanding.reader.Reader
+    """The reader ``--model`` names: an environment, a reader file (as
+    :func:`igprm.understanding.api.load_reader` reads them) or a cost-model checkpoint
+    (``.pt``: the reader of its embedder and environment)."""
+    from igprm.understanding.api import load_reader, reader_for
+
+    if Path(model).suffix != ".pt":
+        return load_reader(model)
+    from igprm.envs import ENVS
+    from igprm.errors import ModelError
+    from igprm.model.checkpoint import read_checkpoint
+
+    payload = read_checkpoint(model)
+    env = payload.get("data", {}).get("env")
+    if env not in ENVS:
+        raise ModelError(f"checkpoint {str(model)!r} records no environment, so no reader fits it")
+    return reader_for(str(payload["embedder"]["name"]), env)
 
 
 def load_places(path: str | None) -> object | None:
@@ -131,10 +151,9 @@ def run(args: argparse.Namespace) -> int:
     from igprm.instructions.text import check_instructions
     from igprm.reading import read_many
     from igprm.understanding.ensemble import paper_intent
-    from igprm.understanding.api import load_reader
     from igprm.understanding.relevance import assess_relevance
 
-    reader = load_reader(args.model)
+    reader = load_reader_arg(args.model)
     expected = None
     texts = list(args.texts)
     if args.file:

@@ -14,14 +14,22 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--env", required=True, choices=ENVS, help="environment")
     p.add_argument("--n", type=int, default=8, help="number of maps (rows, default 8)")
     p.add_argument("--seed", type=int, default=0, help="seed of the sampled maps (default 0)")
-    p.add_argument("--maps", help="indoor only: folder of map_server YAMLs (default: the bundled maps)")
+    p.add_argument("--maps", help=f"{_cropping()} only: folder of map_server YAMLs (default: the bundled maps)")
     p.add_argument("--out", required=True, help="PNG file to write")
     p.set_defaults(func=run)
+
+
+def _cropping() -> str:
+    """The environments ``--maps`` applies to: the paper environments that crop source maps."""
+    from igprm.envs import ENVIRONMENTS, ENVS
+
+    return ", ".join(name for name in ENVS if ENVIRONMENTS[name].sources is not None)
 
 
 def run(args: argparse.Namespace) -> int:
     from matplotlib.patches import Rectangle
 
+    from igprm.envs import env_spec
     from igprm.envs.base import sample_scenes
     from igprm.errors import ParameterError
     from igprm.viz import figure_plans
@@ -30,13 +38,10 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"--n must be at least 1, got {args.n}")
     if args.seed < 0:
         raise ParameterError(f"--seed must be >= 0, got {args.seed}")
-    if args.maps and args.env != "indoor":
-        raise ParameterError("--maps applies to --env indoor only")
-    maps = None
-    if args.env == "indoor":
-        from igprm.envs.indoor import load_source_maps
-
-        maps = load_source_maps(args.maps)
+    spec = env_spec(args.env)
+    if args.maps and spec.sources is None:
+        raise ParameterError(f"--maps applies to --env {_cropping()} only")
+    maps = spec.load_sources(args.maps) if spec.sources is not None else None
     rows = sample_scenes(args.env, args.n, args.seed, maps=maps)
     panels = []
     for r, row in enumerate(rows):
@@ -54,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
             ax.add_patch(Rectangle((c0, r0), 4, 4, fill=False, linewidth=1.1 if high else 0.8,
                                    edgecolor="#222222" if high else "#777777",
                                    linestyle="-" if high else "--", hatch="////" if high else None, zorder=4))
-    if args.env == "indoor":
+    if "step_height" in spec.layers:
         fig.suptitle("steps: hatched = high, dashed = low; orange = expert cost 1; black = ground truth",
                      fontsize=10)
     else:

@@ -1,31 +1,28 @@
 """Evaluation environments: synthetic walls-and-passages maps, indoor real-building crops
-and building (floor plans and real buildings under a structured reading)."""
+and building (floor plans and real buildings under a structured reading).
+
+Each environment is one row of :data:`igprm.envs.registry.ENVIRONMENTS`
+(:func:`env_spec`); the names below are views of that table.
+"""
 
 from __future__ import annotations
 
+from igprm.envs.registry import ENVIRONMENTS, EnvSpec, env_spec
 from igprm.errors import DatasetError
-from igprm.reading.fields import all_reading_keys
 
 #: The intents of each environment, with exactly these identifiers.
-INTENTS: dict[str, tuple[str, ...]] = {
-    "synthetic": ("narrow", "wide", "shortest"),
-    "indoor": ("wheeled_careful", "wheeled_rapid", "legged_careful", "legged_rapid"),
-    # the building environment's "intents" are the 27 reading keys ("wide+careful", "none", ...)
-    "building": all_reading_keys(),
-}
+INTENTS: dict[str, tuple[str, ...]] = {name: spec.intents for name, spec in ENVIRONMENTS.items()}
 
 #: The paper's environments: each has sentence corpora, an intent reader and a relevance
 #: calibration (code that needs those iterates over these).
-ENVS: tuple[str, ...] = ("synthetic", "indoor")
+ENVS: tuple[str, ...] = tuple(name for name, spec in ENVIRONMENTS.items() if spec.paper)
 #: Every environment, the building environment included (datasets, training, evaluation).
-ALL_ENVS: tuple[str, ...] = tuple(INTENTS)
+ALL_ENVS: tuple[str, ...] = tuple(ENVIRONMENTS)
 
 
 def check_env(env: str) -> str:
     """Return ``env`` if it names an environment, else raise :class:`DatasetError`."""
-    if env not in INTENTS:
-        raise DatasetError(f"unknown environment {env!r}; expected one of {', '.join(ALL_ENVS)}")
-    return env
+    return env_spec(env).name
 
 
 def check_intent(env: str, intent: str) -> str:
@@ -35,3 +32,6 @@ def check_intent(env: str, intent: str) -> str:
         raise DatasetError(f"unknown intent {intent!r} for environment {env!r}; "
                            f"expected one of {', '.join(INTENTS[env])}")
     return intent
+
+
+__all__ = ["ALL_ENVS", "ENVIRONMENTS", "ENVS", "INTENTS", "EnvSpec", "check_env", "check_intent", "env_spec"]

@@ -1,6 +1,8 @@
 """Shared types of the evaluation environments: :class:`Scene` (one map with its start and
 goal, shared by every intent) and :class:`Instance` (a scene under one intent, with its
-instruction, expert cost map and ground-truth path), plus the expert-cost dispatch.
+instruction, expert cost map and ground-truth path), and the ground truth. What differs per
+environment (scenes, expert costs, source maps) comes from its row of
+:data:`igprm.envs.registry.ENVIRONMENTS`.
 
 Shapes and units: maps are ``(H, W)`` arrays, row 0 at the top; points are ``(x, y)``
 float pixel coordinates (x along columns); cost maps are float32 in ``[0, 1]``.
@@ -14,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from igprm.envs import INTENTS, check_env, check_intent
+from igprm.envs.registry import env_spec
 from igprm.errors import DatasetError
 from igprm.grid import Grid
 
@@ -44,7 +47,7 @@ class Scene:
     """One map of an environment with its start/goal query, shared by all its intents.
 
     Attributes:
-        env: environment name ("synthetic" or "indoor").
+        env: environment name (a key of :data:`igprm.envs.registry.ENVIRONMENTS`).
         occupancy: bool (H, W), True = obstacle (walls; indoor steps are *not* obstacles).
         layers: named float32 (H, W) maps; indoor has "step_height" (0 floor, 0.5 low step,
             1.0 high step); synthetic has none.
@@ -138,24 +141,14 @@ class Instance:
 def expert_cost(env: str, scene: Scene, intent: str) -> np.ndarray:
     """The expert cost map of ``scene`` under ``intent``: float32 (H, W) in {0, 1}.
 
-    Dispatches to :func:`igprm.envs.synthetic.expert_cost` or
-    :func:`igprm.envs.indoor.expert_cost`; raises :class:`DatasetError` for an unknown
+    The environment's generator computes it (:meth:`EnvSpec.expert_cost
+    <igprm.envs.registry.EnvSpec.expert_cost>`); raises :class:`DatasetError` for an unknown
     environment or intent, or a scene of another environment.
     """
     check_intent(env, intent)
     if scene.env != env:
         raise DatasetError(f"scene belongs to environment {scene.env!r}, not {env!r}")
-    if env == "synthetic":
-        from igprm.envs import synthetic
-
-        return synthetic.expert_cost(scene, intent)
-    if env == "building":
-        from igprm.envs import building
-
-        return building.expert_cost(scene, intent)
-    from igprm.envs import indoor
-
-    return indoor.expert_cost(scene, intent)
+    return env_spec(env).expert_cost(scene, intent)
 
 
 # ------------------------------------------------------------------ ground truth
@@ -217,22 +210,11 @@ def make_instance(scene: Scene, intent: str, instruction: str, seed: int, *,
 
 
 def generate_scene(env: str, seed: int, maps: Any = None) -> Scene:
-    """A random scene of ``env`` from ``seed`` (indoor needs ``maps``, a sequence of
-    :class:`igprm.envs.indoor.SourceMap`). Same seed -> identical scene."""
-    check_env(env)
-    if env == "synthetic":
-        from igprm.envs import synthetic
-
-        return synthetic.generate_scene(seed)
-    if env == "building":  # start and goal in the zero-cost region of the plain reading
-        from igprm.envs import building
-
-        return building.generate_scene("none", seed, maps)
-    from igprm.envs import indoor
-
-    if maps is None:
-        maps = indoor.load_source_maps()
-    return indoor.generate_scene(maps, seed)
+    """A random scene of ``env`` from ``seed`` (``maps``: a sequence of
+    :class:`igprm.envs.indoor.SourceMap`; indoor loads the bundled ones when None, building
+    then draws floor plans only). Building: start and goal in the zero-cost region of the
+    plain reading. Same seed -> identical scene."""
+    return env_spec(env).draw_scene(seed, maps)
 
 
 def generate_instance(env: str, intent: str, seed: int, *, instruction: str = "", maps: Any = None,
@@ -247,18 +229,12 @@ def generate_instance(env: str, intent: str, seed: int, *, instruction: str = ""
     ``tags["map_seed"]``. Raises :class:`DatasetError` if every draw fails.
     """
     check_intent(env, intent)
-    if env == "indoor" and maps is None:
-        from igprm.envs import indoor
-
-        maps = indoor.load_source_maps()
+    spec = env_spec(env)
+    maps = spec.default_sources(maps)
     for i in range(SCENE_ATTEMPTS):
         map_seed = child_seed(seed, 0, i)
-        if env == "building":  # start and goal depend on the reading: one zero-cost region
-            from igprm.envs import building
-
-            scene = building.generate_scene(intent, map_seed, maps, plans=plans)
-        else:
-            scene = generate_scene(env, map_seed, maps)
+        # building: start and goal depend on the reading (one zero-cost region)
+        scene = spec.draw_scene(map_seed, maps, intent=intent, plans=plans)
         inst = make_instance(scene, intent, instruction, seed,
                              tags={**(tags or {}), "seed": int(seed), "map_seed": map_seed})
         if inst is not None:
@@ -274,10 +250,7 @@ def sample_scenes(env: str, n: int, seed: int, *, maps: Any = None) -> list[list
     check_env(env)
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise DatasetError(f"number of scenes must be an integer >= 1, got {n!r}")
-    if env == "indoor" and maps is None:
-        from igprm.envs import indoor
-
-        maps = indoor.load_source_maps()
+    maps = env_spec(env).default_sources(maps)
     rows = []
     for i in range(int(n)):
         for j in range(SCENE_ATTEMPTS):

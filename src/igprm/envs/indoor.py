@@ -341,6 +341,24 @@ def generate_scene(maps: Sequence[SourceMap], seed: int | np.random.Generator) -
                        f"maps {', '.join(m.name for m in maps)}")
 
 
+def draw_scene(seed: int, maps: Sequence[SourceMap] | None = None, *, intent: str | None = None,
+               plans: bool = True) -> Scene:
+    """:func:`generate_scene` of ``seed`` on ``maps`` (None: :func:`load_source_maps`), the
+    environment registry's generator call; the scene depends on neither intent nor ``plans``."""
+    return generate_scene(load_source_maps() if maps is None else maps, seed)
+
+
+#: Generator constants a dataset manifest records (:func:`manifest_params`).
+MANIFEST_CONSTANTS: tuple[str, ...] = ("SHORT_EDGE", "CROP", "N_STEPS", "STEP_SIZE", "STEP_HEIGHTS",
+                                       "UNKNOWN_OBSTACLE_FRACTION", "MIN_FREE_FRACTION", "MIN_REGION_FRACTION",
+                                       "MIN_SEPARATION")
+
+
+def manifest_params() -> dict[str, Any]:
+    """``{constant name in lower case: value}`` of :data:`MANIFEST_CONSTANTS`."""
+    return {k.lower(): globals()[k] for k in MANIFEST_CONSTANTS}
+
+
 def expert_cost(scene: Scene, intent: str) -> np.ndarray:
     """Expert cost of an indoor scene: float32 (H, W) in {0, 1}.
 

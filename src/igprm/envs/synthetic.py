@@ -29,7 +29,7 @@ cut off).
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 from scipy import ndimage
@@ -209,6 +209,24 @@ def generate_scene(seed: int | np.random.Generator) -> Scene:
         }
         return Scene("synthetic", occ, start, goal, masks={"narrow": narrow, "wide": wide}, tags=tags)
     raise DatasetError(f"no valid synthetic layout found in {MAX_TRIES} draws")
+
+
+def draw_scene(seed: int, maps: Sequence[Any] | None = None, *, intent: str | None = None,
+               plans: bool = True) -> Scene:
+    """:func:`generate_scene` of ``seed`` (the environment registry's generator call; the
+    layout depends on neither maps, intent nor ``plans``)."""
+    return generate_scene(seed)
+
+
+#: Generator constants a dataset manifest records (:func:`manifest_params`).
+MANIFEST_CONSTANTS: tuple[str, ...] = (
+    "SIZE", "WALL_THICKNESS", "MIN_WALLS", "MAX_WALLS", "NARROW_WIDTHS", "WIDE_WIDTHS", "BORDER_CLEARANCE",
+    "PARALLEL_CLEARANCE", "CROSS_CLEARANCE", "GAP_SEPARATION", "EDGE_WALL", "PASSAGE_MARGIN", "CORNER_OFFSETS")
+
+
+def manifest_params() -> dict[str, Any]:
+    """``{constant name in lower case: value}`` of :data:`MANIFEST_CONSTANTS`."""
+    return {k.lower(): globals()[k] for k in MANIFEST_CONSTANTS}
 
 
 def expert_cost(scene: Scene, intent: str) -> np.ndarray:

@@ -23,6 +23,8 @@ logger = logging.getLogger(__name__)
 
 #: Projected dimensions of the paper's ablation.
 DIMS: tuple[int, ...] = (8, 16, 32, 64, 128, 256)
+#: The environment the ablation runs on (the paper's).
+ABLATION_ENV = "synthetic"
 ABLATION_FILE = "ablation.json"
 FORMAT = "igprm-ablation"
 
@@ -86,10 +88,10 @@ def run_ablation(out: str | Path, *, data: str | Path | None = None, corpus: str
 
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
-    data_dir = Path(data) if data is not None else default_dataset("synthetic", corpus=corpus, progress=progress)
+    data_dir = Path(data) if data is not None else default_dataset(ABLATION_ENV, corpus=corpus, progress=progress)
     tr, va, te = (load_dataset(data_dir, s) for s in ("train", "val", "test"))
-    if tr.env != "synthetic":
-        raise ParameterError(f"the ablation runs on synthetic data; {data_dir} holds {tr.env!r}")
+    if tr.env != ABLATION_ENV:
+        raise ParameterError(f"the ablation runs on {ABLATION_ENV} data; {data_dir} holds {tr.env!r}")
     backbone = backbone or DEFAULT_BACKBONE
     doc: dict[str, Any] = {
         "format": FORMAT, "env": tr.env, "data": {"path": str(data_dir.resolve()), "data_hash": data_hash(tr.manifest),

@@ -14,6 +14,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from igprm.envs import ENVIRONMENTS
 from igprm.errors import ParameterError
 
 logger = logging.getLogger(__name__)
@@ -22,7 +23,7 @@ LABELS = {"igprm": "IG-PRM", "prm": "PRM", "oracle": "IG-PRM (expert cost)", "as
 COLORS = {"igprm": "#d62728", "prm": "#1f77b4", "oracle": "#7f7f7f", "astar": "#2ca02c"}
 SET_STYLE = {"seen": ("-", "o"), "unseen": ("--", "s"), "all": ("-", "^"), "custom": ("-", "D"),
              "seen_building": ("-", "v"), "unseen_building": (":", "x")}
-ENV_TITLES = {"synthetic": "Synthetic", "indoor": "Indoor (real buildings)"}
+ENV_TITLES = {name: spec.title for name, spec in ENVIRONMENTS.items()}
 
 
 def _figure(ncols: int, width: float = 4.2, height: float = 3.3) -> Any:

@@ -32,6 +32,7 @@ import statistics
 from collections import defaultdict
 from typing import Any, Iterable, Sequence
 
+from igprm.envs import ENVIRONMENTS
 from igprm.experiments.ci import CI_LEVEL, N_RESAMPLES, mean_ci
 from igprm.reading.fields import FIELD_VALUES, parse_reading_key
 
@@ -77,7 +78,8 @@ def sets_of(row: dict[str, Any]) -> list[str]:
         out.append("unseen_building")
     elif row.get("unseen_building") is False:
         out.append("seen_building")
-    if row.get("env") == "building":
+    spec = ENVIRONMENTS.get(str(row.get("env")))
+    if spec is not None and spec.reading_keys:
         mine = reading_sets(str(row["intent"]))
         out += mine
         if row.get("unseen_building") is True:

@@ -24,9 +24,14 @@ from typing import Any, Iterable, Sequence
 
 import numpy as np
 
-from igprm.envs import INTENTS, check_env
 from igprm.errors import DatasetError
 
+#: The intents the packaged corpora are labelled with, per paper environment, in their fixed
+#: order (the environment registry, :mod:`igprm.envs.registry`, takes them from here).
+PAPER_INTENTS: dict[str, tuple[str, ...]] = {
+    "synthetic": ("narrow", "wide", "shortest"),
+    "indoor": ("wheeled_careful", "wheeled_rapid", "legged_careful", "legged_rapid"),
+}
 #: Names of the packaged corpora.
 CORPORA: tuple[str, ...] = ("paper", "extended")
 #: Split names of a corpus.
@@ -98,7 +103,7 @@ class Corpus:
     @property
     def intents(self) -> tuple[str, ...]:
         """The environment's intents, in their fixed order."""
-        return INTENTS[self.env]
+        return PAPER_INTENTS[self.env]
 
     def split(self, name: str) -> list[Sentence]:
         """The sentences of split ``name`` (``"seen"`` or ``"unseen"``)."""
@@ -182,6 +187,13 @@ def has_negation_cue(text: str) -> bool:
 
 
 # --------------------------------------------------------------------------- loading
+def _check_env(env: str) -> str:
+    """``env`` if it has corpora (a key of :data:`PAPER_INTENTS`), else :class:`DatasetError`."""
+    if env not in PAPER_INTENTS:
+        raise DatasetError(f"unknown environment {env!r}; the corpora are of {', '.join(PAPER_INTENTS)}")
+    return env
+
+
 def _check_split(name: str) -> None:
     if name not in SPLITS:
         raise DatasetError(f"unknown split {name!r}; expected one of {', '.join(SPLITS)}")
@@ -224,9 +236,9 @@ def _parse_entry(entry: Any, env: str, where: str) -> Sentence:
                            f"{', '.join(_REQUIRED + _OPTIONAL)}")
     text = _check_text(entry["text"], where)
     intent = entry["intent"]
-    if intent not in INTENTS[env]:
+    if intent not in PAPER_INTENTS[env]:
         raise DatasetError(f"{where}: unknown intent {intent!r} for environment {env!r}; "
-                           f"expected one of {', '.join(INTENTS[env])}")
+                           f"expected one of {', '.join(PAPER_INTENTS[env])}")
     split = entry["split"]
     if split not in SPLITS:
         raise DatasetError(f"{where}: unknown split {split!r}; expected one of {', '.join(SPLITS)}")
@@ -272,7 +284,7 @@ def _data_file(filename: str) -> Any:
 def load_corpus(env: str, corpus: str = "extended") -> Corpus:
     """The packaged corpus ``corpus`` (one of :data:`CORPORA`) of environment ``env``
     (read once, then cached)."""
-    check_env(env)
+    _check_env(env)
     if corpus not in CORPORA:
         raise DatasetError(f"unknown corpus {corpus!r}; expected one of {', '.join(CORPORA)}")
     return _load_packaged(env, corpus)
@@ -287,19 +299,24 @@ def _load_packaged(env: str, corpus: str) -> Corpus:
 def load_corpus_file(path: str | Path, env: str) -> Corpus:
     """A user corpus file in the packaged entry format (see the module docstring), for
     environment ``env``; its name is the file's stem."""
-    check_env(env)
+    _check_env(env)
     path = Path(path)
     return _parse_corpus(_read_json(path, str(path)), env, path.stem, str(path))
 
 
-def load_instruction_file(path: str | Path, env: str) -> dict[str, list[str]]:
+def load_instruction_file(path: str | Path, env: str,
+                          intents: Sequence[str] | None = None) -> dict[str, list[str]]:
     """A JSON object ``{intent: [sentence, ...]}`` for environment ``env`` (intents may be a
     subset of the environment's; a bare string counts as one sentence), as passed to
     ``igprm evaluate --instructions``. Returns the intents in the environment's order.
 
+    ``intents``: the environment's intents, in order (default: the corpus labels of a paper
+    environment, :data:`PAPER_INTENTS`; callers above the environment registry pass
+    ``igprm.envs.INTENTS[env]``, which also covers the building environment's reading keys).
+
     Raises :class:`DatasetError` for bad JSON, an unknown intent, an intent without
     sentences, an empty or non-string sentence, or one sentence under two intents."""
-    check_env(env)
+    allowed = tuple(intents) if intents is not None else PAPER_INTENTS[_check_env(env)]
     path = Path(path)
     label = str(path)
     raw = _read_json(path, label)
@@ -310,9 +327,9 @@ def load_instruction_file(path: str | Path, env: str) -> dict[str, list[str]]:
     out: dict[str, list[str]] = {}
     owner: dict[str, str] = {}
     for intent, texts in raw.items():
-        if intent not in INTENTS[env]:
+        if intent not in allowed:
             raise DatasetError(f"{label}: unknown intent {intent!r} for environment {env!r}; "
-                               f"expected one of {', '.join(INTENTS[env])}")
+                               f"expected one of {', '.join(allowed)}")
         if isinstance(texts, str):
             texts = [texts]
         if not isinstance(texts, list):
@@ -327,7 +344,7 @@ def load_instruction_file(path: str | Path, env: str) -> dict[str, list[str]]:
                                    f"{owner[key]!r} and {intent!r}")
             owner[key] = intent
         out[intent] = list(texts)
-    return {intent: out[intent] for intent in INTENTS[env] if intent in out}
+    return {intent: out[intent] for intent in allowed if intent in out}
 
 
 @lru_cache(maxsize=None)
