@@ -2,8 +2,10 @@
 results and the web page.
 
 ``model`` is a bundled environment name (``"synthetic"``, ``"indoor"``: the bundled reader
-over the bundled adapted embedder), a reader file (``.npz``, from ``igprm instructions
-adapt``) or a cost-model checkpoint (``.pt``: the reader that matches its embedder).
+over the bundled adapted embedder) or a reader file (``.npz``, from ``igprm instructions
+adapt``). A cost model's reader is :func:`reader_for` of its embedder and environment
+(:meth:`igprm.CostModel.interpret`; the CLI's ``--model MODEL.pt`` reads the checkpoint for
+them): checkpoints belong to the layer above.
 """
 
 from __future__ import annotations
@@ -65,13 +67,8 @@ def load_reader(model: str | Path = "synthetic") -> Reader:
         return bundled_reader(model)
     path = Path(model)
     if path.suffix == ".pt":
-        from igprm.model.checkpoint import read_checkpoint
-
-        payload = read_checkpoint(path)
-        env = payload.get("data", {}).get("env")
-        if env not in ENVS:
-            raise ModelError(f"checkpoint {str(path)!r} records no environment, so no reader fits it")
-        return reader_for(str(payload["embedder"]["name"]), env)
+        raise ModelError(f"{str(model)!r} is a cost-model checkpoint: its reader is reader_for(its embedder, "
+                         f"its environment), as igprm.CostModel.load(path).interpret reads")
     if path.suffix == ".npz" or path.is_file():
         return Reader.load(path)
     raise ModelError(f"unknown instruction model {str(model)!r}: give a bundled environment "

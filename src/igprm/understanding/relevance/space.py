@@ -109,7 +109,7 @@ def _base_vectors(base: Any, texts: Sequence[str], embedder: Any) -> np.ndarray:
 
 
 def _space(model: Any) -> _Space:
-    """The scoring space of ``model``: an env name / reader file / checkpoint (as
+    """The scoring space of ``model``: an env name / reader file (as
     :func:`igprm.understanding.api.load_reader` reads them), a Reader, or a CostModel."""
     from igprm.understanding.api import load_reader, reader_for
 
