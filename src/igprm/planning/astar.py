@@ -36,7 +36,7 @@ from igprm.grid import Grid
 from igprm.planning.collision import as_occupancy, check_point
 from igprm.planning.edgecost import DEFAULT_FLOOR, DEFAULT_STEP, check_floor_step, edge_weights
 from igprm.planning.result import PlanResult
-from igprm.planning.roadmap import check_policy, policy_cost_map
+from igprm.planning.policy import check_policy, policy_cost_map
 
 _SQRT2 = math.sqrt(2.0)
 _MOVES = ((-1, 0, 1.0), (1, 0, 1.0), (0, -1, 1.0), (0, 1, 1.0),

@@ -15,6 +15,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from igprm.errors import PointError
+from igprm.planning.astar import astar
 from igprm.planning.collision import CollisionMaps
 
 _SQRT2 = math.sqrt(2.0)
@@ -103,8 +104,6 @@ def repair_segment(occ: np.ndarray, cost: np.ndarray | None, a: np.ndarray, b: n
             margin: int) -> np.ndarray | None:
     """Grid A* from ``a`` to ``b`` (original px) on a window around them, then on one four
     times wider; None when both fail."""
-    from igprm.planning.astar import astar  # astar -> roadmap -> repair -> this module
-
     h, w = occ.shape
     for m in (margin, 4 * margin):
         x0 = max(0, int(min(a[0], b[0])) - m)

@@ -34,6 +34,8 @@ from igprm.grid import Grid
 from igprm.planning.collision import (CollisionMaps, as_occupancy, box_exits, check_point, collision_maps, exact_free,
                                      middle_parts, segments_free_fast)
 from igprm.planning.edgecost import DEFAULT_FLOOR, DEFAULT_STEP, EdgeCost, check_floor_step, edge_cost, pieces
+from igprm.planning.policy import check_policy as check_policy  # importable from here too
+from igprm.planning.policy import policy_cost_map
 from igprm.planning.result import PlanResult
 from igprm.planning.repair import REPAIR_LEVEL, Join, find_bridges, join_by_grid, safe_drops
 
@@ -44,7 +46,6 @@ from igprm.planning.sampling import DEFAULT_EPS, bridge_nodes, sample_nodes
 
 log = logging.getLogger(__name__)
 
-POLICIES: tuple[str, ...] = ("igprm", "prm")
 #: Default number of nearest neighbours each node tries to connect to.
 DEFAULT_K = 20
 #: Default connection radius in px (None: k nearest at any distance).
@@ -421,26 +422,6 @@ def _check_int(name: str, value: Any, minimum: int) -> int:
     if value < minimum:
         raise ParameterError(f"{name} must be an integer >= {minimum}, got {value}")
     return int(value)
-
-
-def check_policy(policy: Any) -> str:
-    """Return ``policy`` if it is "igprm" or "prm", else raise :class:`ParameterError`."""
-    if policy not in POLICIES:
-        raise ParameterError(f"unknown policy {policy!r}; expected one of {', '.join(POLICIES)}")
-    return str(policy)
-
-
-def policy_cost_map(policy: str, cost: Any, shape: tuple[int, int]) -> np.ndarray | None:
-    """The validated cost map a planning policy uses: required for "igprm" (else
-    :class:`CostMapError`), checked but dropped for "prm" (a length-only planner)."""
-    if policy == "igprm":
-        if cost is None:
-            raise CostMapError("policy 'igprm' needs a cost map (float (H, W) in [0, 1]); "
-                               "pass cost=... or use policy='prm'")
-        return check_cost_map(cost, shape)
-    if cost is not None:
-        check_cost_map(cost, shape)
-    return None
 
 
 def make_rng(seed: Any) -> np.random.Generator:
