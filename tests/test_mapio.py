@@ -506,8 +506,8 @@ def test_cost_map_file_errors(tmp_path):
 
 @pytest.mark.parametrize("value, fragment", [
     (np.zeros(4), "2-D"),
-    (np.zeros((2, 2), dtype=complex), "real-valued"),
-    (np.array([["a", "b"]]), "numeric"),
+    (np.zeros((2, 2), dtype=complex), "dtype complex128 (complex numbers)"),
+    (np.array([["a", "b"]]), "dtype <U1 (text)"),
     (np.array([[0.0, np.inf]]), "NaN or infinite"),
     (np.array([[-0.01, 0.5]]), "[0, 1]"),
     (np.array([[1.0 + 1e-9]]), "[0, 1]"),

@@ -10,6 +10,7 @@ from typing import Sequence
 
 import numpy as np
 
+from igprm.arraycheck import check_plain_array
 from igprm.errors import CostMapError
 
 
@@ -23,18 +24,14 @@ def check_cost_map(cost: np.ndarray, shape: Sequence[int] | None = None) -> np.n
             2-D shape.
 
     Raises:
-        CostMapError: not 2-D, wrong shape, not numeric, NaN/inf, or values outside [0, 1].
+        CostMapError: not 2-D, wrong shape, not bool or real numbers
+            (:func:`igprm.arraycheck.check_plain_array`), NaN/inf, or values outside [0, 1].
     """
     try:
         arr = np.asarray(cost)
     except Exception as exc:  # ragged nested lists and the like
         raise CostMapError(f"cost map is not an array: {exc}") from exc
-    if arr.dtype != bool and not np.issubdtype(arr.dtype, np.number):
-        raise CostMapError(f"cost map must be numeric, got dtype {arr.dtype}")
-    if np.issubdtype(arr.dtype, np.complexfloating):
-        raise CostMapError("cost map must be real-valued, got complex numbers")
-    if arr.ndim != 2 or arr.shape[0] < 1 or arr.shape[1] < 1:
-        raise CostMapError(f"cost map must be a 2-D (H, W) array, got shape {arr.shape}")
+    check_plain_array(arr.dtype, arr.shape, "cost map", CostMapError, ndim=2)
     if shape is not None:
         want = tuple(int(s) for s in shape)
         if arr.shape != want:

@@ -18,6 +18,7 @@ from typing import Mapping
 
 import numpy as np
 
+from igprm.arraycheck import check_plain_array
 from igprm.errors import MapError
 
 
@@ -39,11 +40,8 @@ class Grid:
 
     def __post_init__(self) -> None:
         occ = np.asarray(self.occupancy)
-        if occ.ndim != 2 or occ.shape[0] < 1 or occ.shape[1] < 1:
-            raise MapError(f"occupancy must be a 2-D (H, W) array, got shape {occ.shape}")
+        check_plain_array(occ.dtype, occ.shape, "occupancy", MapError, ndim=2)
         if occ.dtype != bool:
-            if not np.issubdtype(occ.dtype, np.number):
-                raise MapError(f"occupancy must be bool or numeric, got dtype {occ.dtype}")
             if not np.all(np.isfinite(occ)):
                 raise MapError("occupancy contains NaN or infinite values")
             occ = occ != 0

@@ -57,6 +57,7 @@ import numpy as np
 import yaml
 from PIL import Image, UnidentifiedImageError
 
+from igprm.arraycheck import check_plain_array
 from igprm.costmap import check_cost_map
 from igprm.errors import CostMapError, IgprmError, MapError, ParameterError
 from igprm.grid import Grid
@@ -542,14 +543,17 @@ def grid_from_values(values: np.ndarray, *, resolution: float = 1.0,
 
 # ------------------------------------------------------------------------------ loading
 def read_npy(path: Path, what: str = ".npy array", error: type[IgprmError] = MapError,
-             max_pixels: int | None = None) -> np.ndarray:
-    """A plain (numeric or bool, no pickles) array from a ``.npy`` file, its header checked
-    before the data is read: at most ``max_pixels`` values (None:
-    :func:`igprm.maplimits.max_map_pixels`), and as many data bytes as the header declares.
+             max_pixels: int | None = None, ndim: int | None = 2) -> np.ndarray:
+    """A plain (bool, integer or float; no pickles) array from a ``.npy`` file, its header
+    checked before the data is read: dtype and shape by
+    :func:`igprm.arraycheck.check_plain_array` (``ndim`` dimensions, 2 = a non-empty (H, W)
+    array), at most ``max_pixels`` values (None: :func:`igprm.maplimits.max_map_pixels`),
+    and as many data bytes as the header declares.
 
     Raises:
-        ``error``: missing, truncated or damaged file, object arrays, format versions other
-            than 1.0 / 2.0, or more values than the limit; the message names the file.
+        ``error``: missing, truncated or damaged file, objects, strings, records, dates or
+            complex numbers, another number of dimensions, format versions other than
+            1.0 / 2.0, or more values than the limit; the message names the file.
     """
     _check_file(path, what, error)
     cap = max_map_pixels() if max_pixels is None else int(max_pixels)
@@ -567,13 +571,11 @@ def read_npy(path: Path, what: str = ".npy array", error: type[IgprmError] = Map
         raise error(f"{path}: cannot read {what}: {exc.strerror or exc}") from exc
     except DECODE_ERRORS as exc:  # bad magic, header or dtype description
         raise error(f"{path}: not a plain .npy array ({_reason(exc)})") from exc
-    if dtype.hasobject:
-        raise error(f"{path}: the array holds Python objects (dtype {dtype}); "
-                    "only plain numeric or bool arrays are read")
     count = math.prod(int(n) for n in shape)
     if count > cap:
         raise error(f"{path}: the array declares shape {tuple(shape)} = {count:,} values, above the "
                     f"limit of {cap:,} px; crop or downsample it, or raise {MAX_MAP_PIXELS_ENV}")
+    check_plain_array(dtype, shape, f"{path}: {what}", error, ndim=ndim)
     need = count * dtype.itemsize
     have = path.stat().st_size - data_start
     if have < need:
@@ -592,10 +594,6 @@ def read_npy(path: Path, what: str = ".npy array", error: type[IgprmError] = Map
 
 def _load_npy(path: Path) -> Grid:
     arr = read_npy(path, ".npy map")
-    if arr.dtype.fields is not None:
-        raise MapError(f"{path}: structured arrays (dtype {arr.dtype}) are not occupancy maps")
-    if arr.size == 0:
-        raise MapError(f"{path}: the array is empty (shape {arr.shape})")
     try:
         return Grid(arr)
     except MapError as exc:

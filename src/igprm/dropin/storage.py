@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from igprm.arraycheck import check_plain_array
 from igprm.dropin.inputs import load_planning_map
 from igprm.dropin.places import PlaceLayout, PlaceRequest, blocked_grid
 from igprm.dropin.prepared import MapRoadmap
@@ -106,6 +107,9 @@ def _read(path: Path) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
         raise ParameterError(f"{path}: not a readable roadmap .npz file ({exc})") from exc
     if "meta" not in arrays:
         raise ParameterError(f"{path}: not an igprm roadmap file (no 'meta' entry)")
+    for key, arr in arrays.items():
+        if key != "meta":
+            check_plain_array(arr.dtype, arr.shape, f"{path}: roadmap entry {key!r}", ParameterError)
     try:
         meta = json.loads(str(arrays["meta"]))
     except ValueError as exc:

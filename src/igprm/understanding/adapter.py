@@ -26,6 +26,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from igprm.arraycheck import check_plain_array
 from igprm.embed import onnx as onnx_backend
 from igprm.embed.local import Encode, LocalEmbedder, sentence_transformer_encode
 from igprm.errors import ModelError, ParameterError
@@ -171,6 +172,9 @@ class Adapter:
             raise ModelError(f"{label} does not exist") from None
         except (OSError, ValueError) as exc:
             raise ModelError(f"{label} cannot be read: {exc}") from exc
+        for key, arr in arrays.items():
+            if key != _META_KEY:
+                check_plain_array(arr.dtype, arr.shape, f"{label}: array {key!r}", ModelError)
         try:
             meta = json.loads(arrays.pop(_META_KEY).tobytes().decode())
             if meta.get("format") != ADAPTER_FORMAT:
