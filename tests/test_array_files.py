@@ -1,10 +1,11 @@
 """Every reader of array files refuses arrays it cannot use (objects, strings, records,
 dates, complex numbers, the wrong number of dimensions) through one check
 (igprm.arraycheck.check_plain_array), with one IgprmError line naming the file and the
-dtype."""
+dtype; and YAML alias bombs are refused by the one YAML reader before anything walks them."""
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import numpy as np
@@ -16,8 +17,9 @@ from igprm.arraycheck import check_plain_array
 from igprm.cli import main
 from igprm.dropin.layers import check_layer
 from igprm.dropin.storage import load_map_roadmap
-from igprm.errors import CostMapError, MapError, ParameterError
+from igprm.errors import CostMapError, IgprmError, MapError, ParameterError, RegionError
 from igprm.grid import Grid
+from igprm.regions import load_regions
 
 #: name -> (array, the dtype as the message gives it)
 UNUSABLE = {
@@ -127,3 +129,38 @@ def test_a_roadmap_with_a_text_entry_is_refused_naming_the_entry(tmp_path: Path,
     with pytest.raises(ParameterError) as info:
         load_map_roadmap(path)
     one_line(info, path.name, f"'{entry}'", "<U")
+
+
+# ------------------------------------------------------------------ YAML found by the seeds 0-2 runs
+def test_yaml_alias_bombs_in_a_label_table_are_refused_fast(tmp_path: Path) -> None:
+    """Seed 0 of the regions fuzz run: an alias bomb as the table's 'image' (or its
+    'resolution', 'origin') took 16-22 s, printing the value in the message."""
+    fuzzing.seeds_regions(tmp_path)
+    table = tmp_path / "rooms.labels.yaml"
+    text = table.read_text()
+    lines = ["a0: &a0 [x, x, x, x, x, x, x, x]", *(f"a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 8)}]" for i in range(1, 9))]
+    for key in ("image", "resolution", "origin"):
+        table.write_text(text + "\n" + "\n".join(lines) + f"\n{key}: *a8\n")
+        t = time.perf_counter()
+        with pytest.raises(RegionError) as info:
+            load_regions(table)
+        assert time.perf_counter() - t < 1.0
+        one_line(info, "alias bomb")
+
+
+def test_yaml_aliases_within_the_allowance_still_read() -> None:
+    doc = mapio.safe_load_yaml("origin: &o [1.0, 2.0, 0.0]\nother: *o\nbase: &b {a: 1}\nmerged: {<<: *b, c: 2}\n")
+    assert doc["other"] == [1.0, 2.0, 0.0] and doc["merged"] == {"a": 1, "c": 2}
+
+
+def test_a_map_yaml_naming_an_image_too_long_for_the_file_system_is_not_found(tmp_path: Path) -> None:
+    """Seed 2 of the map_yaml fuzz run: a 10,000-character 'image' raised OSError (File
+    name too long) from Path.exists."""
+    (tmp_path / "m.yaml").write_text(f"image: {'a' * 10_000}\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n"
+                                     "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
+    with pytest.raises(MapError) as info:
+        mapio.load_map(tmp_path / "m.yaml")
+    one_line(info, "not found")
+    with pytest.raises(IgprmError) as info:
+        mapio.load_map(tmp_path / ("b" * 300 + ".npy"))
+    one_line(info, "not found")

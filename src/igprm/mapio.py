@@ -187,15 +187,49 @@ def _check_thresholds(occ: float, free: float, mode: str, where: Path) -> None:
 
 def safe_load_yaml(text: str) -> Any:
     """``yaml.safe_load`` with libyaml's C parser when PyYAML has it (the pure-Python one
-    takes seconds on a few kilobytes of deeply nested brackets before failing).
+    takes seconds on a few kilobytes of deeply nested brackets before failing), refusing
+    documents whose aliases expand to more than :data:`YAML_ALIAS_ALLOWANCE` values beyond
+    the text's length ("billion laughs": every later check or message that walks the
+    values would take minutes).
 
     Raises:
-        yaml.YAMLError: malformed YAML, also for nesting too deep for either parser.
+        yaml.YAMLError: malformed YAML, also for nesting too deep for either parser, and
+            alias bombs.
     """
+    limit = len(text) + YAML_ALIAS_ALLOWANCE
     try:
-        return yaml.load(text, Loader=_YAML_LOADER)  # noqa: S506 (a safe loader)
+        doc = yaml.load(text, Loader=_YAML_LOADER)  # noqa: S506 (a safe loader)
+        values = _expanded_values(doc, limit) if "*" in text else 0  # no alias without a '*'
     except RecursionError:
         raise yaml.YAMLError("nested too deeply") from None
+    if values > limit:
+        raise yaml.YAMLError(f"aliases expand the document to more than {limit:,} values (a YAML alias bomb)")
+    return doc
+
+
+#: Values (beyond one per character of text) that aliases may add to a YAML document.
+YAML_ALIAS_ALLOWANCE = 100_000
+
+
+def _expanded_values(doc: Any, limit: int) -> int:
+    """How many values ``doc`` holds with every alias expanded (shared lists and mappings
+    counted once per use), stopping at ``limit + 1``; a self-referencing one counts as
+    ``limit + 1``."""
+    sizes: dict[int, int] = {}
+
+    def size(value: Any) -> int:
+        if not isinstance(value, (list, dict)):
+            return 1
+        key = id(value)
+        if key not in sizes:
+            sizes[key] = limit + 1  # until known: a cycle is over the limit
+            total = 1
+            for item in (value.values() if isinstance(value, dict) else value):
+                total = min(limit + 1, total + size(item))
+            sizes[key] = total
+        return sizes[key]
+
+    return size(doc)
 
 
 def read_map_yaml(path: PathLike, *, strict: bool = True) -> MapMetadata:
@@ -319,9 +353,11 @@ def _first_line(exc: Exception) -> str:
 
 # ------------------------------------------------------------------------ image pixels
 def _check_file(path: Path, what: str, error: type[Exception] = MapError) -> None:
-    if not path.exists():
+    # os.path, not Path.exists: a name the file system refuses (too long) is not found
+    # rather than an OSError
+    if not os.path.exists(path):
         raise error(f"{what} not found: {path}")
-    if not path.is_file():
+    if not os.path.isfile(path):
         raise error(f"{what} is not a file: {path}")
 
 
@@ -504,7 +540,7 @@ def read_map_values(path: PathLike, *, strict: bool = True) -> tuple[np.ndarray,
     where = Path(path)
     if where.suffix.lower() in YAML_SUFFIXES:
         meta = read_map_yaml(where, strict=strict)
-        if not meta.image.exists():
+        if not os.path.exists(meta.image):  # False for names too long, unlike Path.exists
             raise MapError(f"{where}: image file {meta.image} named by 'image' not found")
     else:
         meta = MapMetadata(where)
