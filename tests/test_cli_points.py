@@ -31,7 +31,7 @@ def test_plan_takes_negative_world_points_with_a_space(tmp_path, capsys):
     (tmp_path / "m.yaml").write_text("image: m.pgm\nresolution: 0.1\norigin: [-2.0, -2.0, 0.0]\n"
                                      "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n")
     code = main(["plan", "--map", str(tmp_path / "m.yaml"), "--start", "-1.5,-1.5", "--goal", "-1.5,1.5",
-                 "--planner", "prm", "--nodes", "200"])
+                 "--planner", "prm", "--nodes", "200", "--json"])
     out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert code == 0 and out["success"]
     assert out["path"]["world"][0] == pytest.approx([-1.5, -1.5])

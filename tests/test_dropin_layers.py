@@ -93,7 +93,7 @@ def test_cli_layer_flag_plans_with_the_steps_and_refuses_a_repeat(tmp_path, caps
     s, g = grid.pixel_to_world(np.array([START, GOAL]))
     argv = ["plan", "--map", str(tmp_path / "m.yaml"), "--instruction", "drive the wheelchair carefully",
             "--start", f"{s[0]},{s[1]}", "--goal", f"{g[0]},{g[1]}", "--planner", "astar", "--cost-source", "expert",
-            "--layer", f"step_height={tmp_path / 'steps.npy'}"]
+            "--layer", f"step_height={tmp_path / 'steps.npy'}", "--json"]
     assert main(argv) == 0
     out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert out["success"] and out["notes"] == []

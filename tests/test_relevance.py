@@ -355,7 +355,7 @@ def test_cli_plan_refuses_with_one_line_and_force_plans(tmp_path, capsys):
     assert main(argv) == 1
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "does not look like a planning instruction" in err
-    assert main(argv + ["--force"]) == 0
+    assert main(argv + ["--force", "--json"]) == 0
     summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert summary["interpretation"]["relevance"]["verdict"] == "unrelated"
 

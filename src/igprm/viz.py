@@ -44,7 +44,11 @@ COST_CMAP = ListedColormap(colormaps["Oranges"](np.linspace(0.0, 0.7, 256)), nam
 EXTRA_COLORS = ("#d62fd6", "#17becf", "#8c564b", "#9467bd", "#bcbd22", "#7f7f7f")
 
 PANEL_KEYS = frozenset({"occupancy", "cost", "roadmap_points", "roadmap_edges", "path", "start",
-                        "goal", "title", "extra_paths"})
+                        "goal", "title", "extra_paths", "places", "roadmap_alpha"})
+#: How named places are drawn, by role: avoided hatched, via outlined, zones shaded, the
+#: others a thin dashed outline; every one labelled.
+PLACE_COLORS = {"avoid": "#c0392b", "via": "#1f7a3a", "zone": "#8e44ad", None: "#555555"}
+PLACE_ROLES = ("avoid", "via", "zone", None)
 
 
 def _point(value: Any, name: str) -> np.ndarray:
@@ -84,9 +88,44 @@ def _segments(points: Any, edges: Any) -> np.ndarray:
     return pts[arr]
 
 
+def plot_places(ax: Axes, places: Any, shape: tuple[int, int]) -> None:
+    """Draw named places on ``ax`` (axes of a (H, W) = ``shape`` map): each a dict with
+    ``name``, ``mask`` (bool, any size: it is stretched over the map) and ``role``
+    ("avoid": hatched, "via": outlined, "zone": shaded, None: thin dashed outline), labelled."""
+    height, width = shape
+    for i, place in enumerate(places or ()):
+        if not isinstance(place, dict) or not {"name", "mask"} <= set(place):
+            raise ParameterError(f"place {i} must be a dict with 'name' and 'mask'")
+        role = place.get("role")
+        if role not in PLACE_ROLES:
+            raise ParameterError(f"place {place['name']!r}: role must be one of {PLACE_ROLES}, got {role!r}")
+        mask = np.asarray(place["mask"], dtype=bool)
+        if mask.ndim != 2 or not mask.any():
+            continue
+        color = PLACE_COLORS[role]
+        h, w = mask.shape
+        xs = (np.arange(-1, w + 1) + 0.5) * width / w
+        ys = (np.arange(-1, h + 1) + 0.5) * height / h
+        padded = np.pad(mask, 1).astype(np.float32)
+        if role == "avoid":
+            fill = ax.contourf(xs, ys, padded, levels=[0.5, 1.5], colors="none", hatches=["////"], zorder=1.5)
+            fill.set_edgecolor(color)
+            fill.set_linewidth(0)
+        elif role == "zone":
+            ax.contourf(xs, ys, padded, levels=[0.5, 1.5], colors=[color], alpha=0.2, zorder=1.5)
+        ax.contour(xs, ys, padded, levels=[0.5], colors=[color], zorder=1.6,
+                   linewidths=1.6 if role else 0.6, linestyles="solid" if role else "dashed")
+        rows, cols = np.nonzero(mask)
+        ax.text(float(cols.mean() + 0.5) * width / w, float(rows.mean() + 0.5) * height / h, str(place["name"]),
+                fontsize=6 if role is None else 7, color=color, ha="center", va="center", zorder=4.5,
+                fontweight="bold" if role else "normal",
+                bbox=dict(boxstyle="round,pad=0.15", facecolor="white", alpha=0.7, linewidth=0))
+
+
 def plot_plan(ax: Axes, occupancy: Any, *, cost: Any = None, roadmap_points: Any = None,
               roadmap_edges: Any = None, path: Any = None, start: Any = None, goal: Any = None,
-              title: str | None = None, extra_paths: dict[str, Any] | None = None) -> Axes:
+              title: str | None = None, extra_paths: dict[str, Any] | None = None,
+              places: Any = None, roadmap_alpha: float = 1.0) -> Axes:
     """Draw one planning problem on ``ax`` and return ``ax``.
 
     Args:
@@ -98,6 +137,8 @@ def plot_plan(ax: Axes, occupancy: Any, *, cost: Any = None, roadmap_points: Any
         start, goal: optional (x, y) points, green and red circles.
         title: optional panel title.
         extra_paths: optional {label: (K, 2) path} drawn in other colours with a legend.
+        places: optional named places (:func:`plot_places`).
+        roadmap_alpha: opacity of the roadmap (1: the paper's look; lower: faint).
     """
     occ = check_occupancy(occupancy)
     height, width = occ.shape
@@ -114,16 +155,18 @@ def plot_plan(ax: Axes, occupancy: Any, *, cost: Any = None, roadmap_points: Any
     obstacles = np.ma.masked_where(~occ, np.ones(occ.shape))
     ax.imshow(obstacles, cmap=ListedColormap([OBSTACLE_COLOR]), vmin=0, vmax=1, extent=extent,
               interpolation="nearest", zorder=1)
+    if places:
+        plot_places(ax, places, occ.shape)
 
     if roadmap_edges is not None:
         segments = _segments(roadmap_points, roadmap_edges)
         if len(segments):
             ax.add_collection(LineCollection(segments, colors=EDGE_COLOR, linewidths=0.6,
-                                             alpha=0.9, zorder=2))
+                                             alpha=0.9 * roadmap_alpha, zorder=2))
     if roadmap_points is not None:
         pts = check_path(roadmap_points, "roadmap_points", allow_empty=True)
         if len(pts):
-            ax.scatter(pts[:, 0], pts[:, 1], s=3, color=NODE_COLOR, linewidths=0, zorder=3)
+            ax.scatter(pts[:, 0], pts[:, 1], s=3, color=NODE_COLOR, linewidths=0, alpha=roadmap_alpha, zorder=3)
 
     legend = False
     if extra_paths:

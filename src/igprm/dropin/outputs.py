@@ -3,6 +3,7 @@ cost map as a Nav2 costmap-filter mask, and a figure."""
 
 from __future__ import annotations
 
+import textwrap
 from typing import Any
 
 
@@ -52,27 +53,51 @@ def write_outputs(result: Any, *, out: str | None = None, format: str | None = N
     return written
 
 
+def place_panels(prepared: Any) -> list[dict[str, Any]]:
+    """The named places of a prepared map for :func:`igprm.viz.plot_places`: every region
+    of its regions file (or the places its sentence names), with role "avoid", "via" or None
+    by the sentence; masks on the original map."""
+    layout_ = prepared.places
+    request = layout_.request if layout_ is not None else None
+    role = {**{n: "via" for n in (request.via if request else ())},
+            **{n: "avoid" for n in (request.avoid if request else ())}}
+    if prepared.regions is not None:
+        masks = prepared.regions.masks(prepared.loaded_grid)
+    else:
+        masks = dict(layout_.masks) if layout_ is not None else {}
+    return [{"name": name, "mask": mask, "role": role.get(name)} for name, mask in masks.items()]
+
+
 def plan_panel(result: Any, title: str | None = None, *, roadmap: bool = True) -> dict[str, Any]:
     """One :func:`igprm.viz.figure_plans` panel of a drop-in result: the working map, its
-    cost, the roadmap (unless ``roadmap`` is False) and the path, in working pixels."""
+    cost, the named places, the roadmap (unless ``roadmap`` is False) and the path, in
+    working pixels. The default title says the planner, the length and the reading."""
     rm = result.roadmap
     rs = rm.resampling
     path = rs.to_working(result.path_pixels) if result.success else None
     if title is None:
-        title = f"{rm.planner}: " + (f"{result.length_m:.1f} m" if result.success else "no path")
+        unit_px = rm.default_pixels
+        length = result.length_m / result.grid.resolution if unit_px else result.length_m
+        title = f"{rm.planner}: " + (f"{length:.1f} {'px' if unit_px else 'm'}" if result.success else "no path")
         if rm.instruction:
-            title += f"\n{rm.instruction}"
+            title += "\n" + textwrap.fill(f'"{rm.instruction}"', 46)
+        title += "\n" + textwrap.fill(f"read as: {result.reading_words()}", 46)
     panel: dict[str, Any] = dict(occupancy=rm.working.occupancy, cost=rm.cost, path=path,
-                                 start=rs.to_working(result.start), goal=rs.to_working(result.goal), title=title)
+                                 start=rs.to_working(result.start), goal=rs.to_working(result.goal), title=title,
+                                 places=place_panels(rm))
     if roadmap and rm.roadmap is not None:
         panel.update(roadmap_points=rm.roadmap.points, roadmap_edges=rm.roadmap.edges)
     return panel
 
 
 def plot_result(result: Any, out: str) -> str:
-    """Figure of the working map, its cost, the roadmap and the path (working pixels)."""
+    """Figure of the working map, its cost, the named places and the path (working pixels);
+    the roadmap is drawn faintly for images and arrays and left out for map files (where it
+    would cover the map)."""
     from igprm.viz import figure_plans
 
-    figure_plans([plan_panel(result)], out=out,
-                 dpi=int(min(400, max(120, result.roadmap.working.width / 2.5))))
+    map_file = not result.roadmap.default_pixels
+    panel = plan_panel(result, roadmap=not map_file)
+    panel["roadmap_alpha"] = 0.35
+    figure_plans([panel], out=out, dpi=int(min(400, max(120, result.roadmap.working.width / 2.5))))
     return out

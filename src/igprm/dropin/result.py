@@ -14,6 +14,22 @@ if TYPE_CHECKING:
     from igprm.dropin.prepared import MapRoadmap
 
 
+def reading_words(reading: dict[str, Any] | None) -> str:
+    """A structured reading in a few words: "wide passages, careful pace, legged robot,
+    avoid kitchen, via lobby then lab"; "nothing about the route" when it sets no field."""
+    if not reading:
+        return "nothing about the route"
+    parts = [f"{reading[k]} {word}" for k, word in (("passage", "passages"), ("pace", "pace"), ("robot", "robot"))
+             if reading.get(k)]
+    if reading.get("clearance_m"):
+        parts.append(f"clearance {reading['clearance_m']:g} m")
+    if reading.get("avoid"):
+        parts.append("avoid " + ", ".join(reading["avoid"]))
+    if reading.get("via"):
+        parts.append("via " + " then ".join(reading["via"]))
+    return ", ".join(parts) or "nothing about the route"
+
+
 @dataclass(eq=False)
 class MapPlanResult:
     """One query on a real map.
@@ -71,6 +87,14 @@ class MapPlanResult:
     def cost_map(self) -> np.ndarray | None:
         """float32 (H, W) cost map at the original resolution (None without one)."""
         return self.roadmap.cost_map()
+
+    def reading_words(self) -> str:
+        """What the plan followed, in a few words (:func:`reading_words`; "the given cost map"
+        or "no sentence" without one)."""
+        rm = self.roadmap
+        if rm.instruction is None:
+            return "the given cost map" if rm.cost_source == "cost map" else "no sentence (shortest path)"
+        return reading_words((self.interpretation or {}).get("reading"))
 
     def summary(self) -> dict[str, Any]:
         """A JSON-ready dict: success, message, path (world and pixels), lengths (``length``
