@@ -16,27 +16,27 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "igprm"
 
-#: The layers, bottom first: (label, top-level packages/modules of igprm). A row may import
-#: the rows above it in this list, never its own row's other members or anything below.
-#: A label shared by two rows marks one layer of the docs split in two (the lower row first).
+#: The layers, bottom first: (label as in docs/architecture.md, top-level packages/modules of
+#: igprm). A row may import the rows listed before it, never its own row's other members
+#: or anything below; "a"/"b"/"c" rows are one layer of the docs split in order.
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("L0", ("errors",)),
-    ("L0", ("arraycheck",)),
-    ("L0", ("grid", "support", "hashing", "lazy", "maplimits", "costmap")),
-    ("L1", ("mapio", "metrics", "planning", "resample")),
-    ("L1", ("viz",)),
-    ("L2", ("regions",)),
-    ("L2", ("exports",)),
+    ("L0a", ("errors",)),
+    ("L0b", ("arraycheck",)),
+    ("L0c", ("grid", "support", "hashing", "lazy", "maplimits", "costmap")),
+    ("L1a", ("mapio", "metrics", "planning", "resample")),
+    ("L1b", ("viz",)),
+    ("L2a", ("regions",)),
+    ("L2b", ("exports",)),
     ("L3", ("instructions",)),
     ("L4", ("reading",)),
     ("L5", ("envs", "embed")),
     ("L6", ("understanding", "dataset")),
     ("L7", ("costs",)),
     ("L8", ("model",)),
-    ("L9", ("dropin", "integrations")),
-    ("L9", ("experiments",)),
-    ("L10", ("serve", "ros")),
-    ("L10", ("bench",)),
+    ("L9a", ("dropin", "integrations")),
+    ("L9b", ("experiments",)),
+    ("L10a", ("serve", "ros")),
+    ("L10b", ("bench",)),
     ("L11", ("commands", "cli")),
 )
 #: Top-level modules that only re-export (lazily); they may import anything.
