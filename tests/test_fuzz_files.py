@@ -1,6 +1,7 @@
 """Mutation fuzzing of every file kind igprm reads (harness: tests/fuzzing.py; numbers:
-docs/fuzzing.md). A short run per kind in the default suite, 1,000 cases per kind under
-an address-space cap in the slow run; plus the size guards the fuzzers rely on."""
+docs/fuzzing.md). A short run per kind in the default suite, 1,000 cases per kind and
+seed (0, 1, 2) under an address-space cap in the slow run; plus the size guards the
+fuzzers rely on."""
 
 from __future__ import annotations
 
@@ -24,6 +25,8 @@ from igprm.maplimits import MAX_MAP_PIXELS_ENV
 
 SHORT_CASES = 100
 LONG_CASES = 1000
+#: Seeds of the slow runs: each gives other cases (seeds 0 and 2 found bugs seed 1 did not).
+LONG_SEEDS = (0, 1, 2)
 #: Address-space cap of a slow-run fuzz process (MiB): the documented memory bound.
 LONG_MEMORY_CAP_MIB = 3072
 #: Kinds with a finding still open in a module this suite does not own (reason shown).
@@ -47,11 +50,12 @@ def test_short_fuzz_run_gives_only_loads_and_clear_errors(kind: str) -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("seed", LONG_SEEDS)
 @pytest.mark.parametrize("kind", kinds())
-def test_long_fuzz_run_under_a_memory_cap(kind: str) -> None:
+def test_long_fuzz_run_under_a_memory_cap(kind: str, seed: int) -> None:
     script = Path(fuzzing.__file__)
     env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
-    run = subprocess.run([sys.executable, str(script), kind, "--cases", str(LONG_CASES), "--seed", "1", "--json",
+    run = subprocess.run([sys.executable, str(script), kind, "--cases", str(LONG_CASES), "--seed", str(seed), "--json",
                           "--memory-cap-mib", str(LONG_MEMORY_CAP_MIB)],
                          capture_output=True, text=True, timeout=900, env=env)
     lines = [line for line in run.stdout.splitlines() if line.startswith("{")]
