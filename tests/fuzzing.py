@@ -218,6 +218,52 @@ def _json_bomb(data: bytes, rng: random.Random) -> bytes:
 JSON_MUTATORS: tuple[Mutator, ...] = (_json_tree, _json_tree, _json_tree, _json_bomb)
 
 
+#: Values a route graph's ids, ends, costs and coordinates are set to (duplicates, signs,
+#: the uint16 edge, types Nav2 would read otherwise).
+ROUTE_VALUES = (-1, 0, 1, 65535, 65536, 2**32, 1.5, "3", None, True, float("nan"), float("inf"), -0.0, [], {})
+
+
+def _route_features(data: bytes, rng: random.Random) -> bytes:
+    """One edit of a route graph's features: an id, an end, a cost, ``overridable``, a
+    coordinate or the metadata set to an odd value, another feature's id copied, a feature's
+    properties or geometry mutated, or every node (or every edge) removed."""
+    try:
+        doc = json.loads(data.decode("utf-8"))
+        features = doc["features"]
+        assert isinstance(features, list) and features
+    except Exception:
+        return _json_tree(data, rng)
+    op = rng.randrange(6)
+    f = rng.choice(features)
+    if not isinstance(f, dict) or not isinstance(f.get("properties"), dict):
+        return _json_tree(data, rng)
+    props = f["properties"]
+    if op == 0:
+        props[rng.choice(["id", "startid", "endid", "cost", "overridable", "frame"])] = rng.choice(ROUTE_VALUES)
+    elif op == 1:
+        other = rng.choice(features)
+        if isinstance(other, dict) and isinstance(other.get("properties"), dict) and "id" in other["properties"]:
+            props[rng.choice(["id", "startid", "endid"])] = other["properties"]["id"]
+    elif op == 2 and isinstance(f.get("geometry"), dict):
+        coords = f["geometry"].get("coordinates")
+        if isinstance(coords, list) and coords:
+            coords[rng.randrange(len(coords))] = rng.choice(ROUTE_VALUES)
+    elif op == 3:
+        props["metadata"] = rng.choice([{"class": rng.choice(ROUTE_VALUES)}, rng.choice(ROUTE_VALUES),
+                                        {"class": "lab", "speed_limit": rng.choice(ROUTE_VALUES)}])
+    elif op == 4:
+        key = rng.choice(["properties", "geometry"])
+        f[key] = mutate_tree(f.get(key), rng)
+    else:
+        point = rng.random() < 0.5
+        doc["features"] = [g for g in features if not isinstance(g, dict) or not isinstance(g.get("geometry"), dict)
+                           or (g["geometry"].get("type") == "Point") != point]
+    return json.dumps(doc).encode()
+
+
+ROUTE_MUTATORS: tuple[Mutator, ...] = (_route_features, _route_features, _route_features, _json_tree, _json_bomb)
+
+
 # ------------------------------------------------------------------ image mutators
 GIANT_SIDES = [0, 1, 4999, 5001, 65535, 65536, 100_000, 2**31 - 1, 2**31, 2**32 - 1]
 
@@ -556,6 +602,43 @@ def _read_regions(path: Path) -> Any:
     return load_regions(path, _grid()) if len(regions) else regions
 
 
+def seeds_route_graph(folder: Path) -> list[Path]:
+    """A graph igprm wrote (with its recorded pairs) and a hand-written one in the style of
+    nav2_route's graphs/sample_graph.geojson (MultiLineString edges, nested metadata,
+    operations, a cost without ``overridable``)."""
+    from igprm.dropin import build_map_roadmap
+    from igprm.integrations.nav2_route import export_route_graph
+
+    grid = _grid()
+    cost = np.random.default_rng(1).random(grid.shape) * 0.5
+    export_route_graph(build_map_roadmap(grid, cost=cost, nodes=60, seed=0), folder / "igprm.geojson", pairs=10)
+    node = lambda i, x, y: {"type": "Feature", "properties": {"id": i, "frame": "map"},  # noqa: E731
+                            "geometry": {"type": "Point", "coordinates": [x, y]}}
+    features = [node(0, 0.0, 0.0), node(1, 1.0, 0.0), node(2, 1.0, 1.0)]
+    features[0]["properties"]["metadata"] = {"region": {"x_values": [1.0, -1.0], "properties": {"class_type": "a"}}}
+    for k, (a, b) in enumerate([(0, 1), (1, 0), (1, 2), (2, 1)], start=3):
+        props: dict[str, Any] = {"id": k, "startid": a, "endid": b}
+        if k == 3:
+            props.update(cost=10.0, overridable=False, metadata={"speed_limit": 0.85, "class": "aisle"},
+                         operations={"open_door": {"type": "open_door", "trigger": "ON_ENTER"}})
+        if k == 5:
+            props["cost"] = 2.5
+        features.append({"type": "Feature", "properties": props, "geometry": {
+            "type": "MultiLineString", "coordinates": [[features[a]["geometry"]["coordinates"],
+                                                        features[b]["geometry"]["coordinates"]]]}})
+    (folder / "nav2.geojson").write_text(json.dumps({"type": "FeatureCollection", "name": "graph",
+                                                     "features": features}, indent=1))
+    return [folder / "igprm.geojson", folder / "nav2.geojson"]
+
+
+def _read_route_graph(path: Path) -> Any:
+    from igprm.integrations.nav2_route import check_route_graph
+
+    graph = check_route_graph(path).graph
+    graph.costs_between(graph.node_ids[:1], graph.node_ids[-1:])  # a graph that loads can be searched
+    return graph
+
+
 def _regions_available() -> bool:
     try:
         import igprm.regions  # noqa: F401
@@ -571,6 +654,7 @@ KINDS: dict[str, FileKind] = {k.name: k for k in [
     FileKind("cost", seeds_cost, _read_cost, NPY_MUTATORS + IMAGE_MUTATORS),
     FileKind("roadmap", seeds_roadmap, _read_roadmap, NPZ_MUTATORS, byte_share=0.3),
     FileKind("instructions", seeds_instructions, _read_instructions, JSON_MUTATORS),
+    FileKind("route_graph", seeds_route_graph, _read_route_graph, ROUTE_MUTATORS, byte_share=0.3),
     *([FileKind("regions", seeds_regions, _read_regions, YAML_MUTATORS + JSON_MUTATORS + IMAGE_MUTATORS)]
       if _regions_available() else []),
 ]}
