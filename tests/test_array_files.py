@@ -164,3 +164,37 @@ def test_a_map_yaml_naming_an_image_too_long_for_the_file_system_is_not_found(tm
     with pytest.raises(IgprmError) as info:
         mapio.load_map(tmp_path / ("b" * 300 + ".npy"))
     one_line(info, "not found")
+
+
+# ------------------------------------------------------------------ other .npz readers
+def test_a_dataset_split_with_a_text_array_is_refused_naming_it(tmp_path: Path) -> None:
+    import json
+
+    from igprm.dataset import build_dataset, load_dataset
+    from igprm.errors import DatasetError
+    from igprm.hashing import file_sha256
+
+    build_dataset("synthetic", tmp_path, seed=3, counts={"train": 1, "val": 1, "test": 1}, progress=False)
+    path = tmp_path / "val.npz"
+    with np.load(path, allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files}
+    arrays["occupancy"] = arrays["occupancy"].astype(str)
+    np.savez_compressed(path, **arrays)
+    manifest = json.loads((tmp_path / "manifest.json").read_text())
+    manifest["files"]["val"]["sha256"] = file_sha256(path)  # damaged consistently, past the hash check
+    (tmp_path / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(DatasetError) as info:
+        load_dataset(tmp_path, "val")
+    one_line(info, "val.npz", "'occupancy'", "<U")
+
+
+def test_a_reader_file_with_a_text_array_is_refused_naming_it(tmp_path: Path) -> None:
+    from igprm.errors import ModelError
+    from igprm.understanding.reader import Reader
+
+    path = tmp_path / "reader.npz"
+    np.savez_compressed(path, __meta__=np.frombuffer(b"{}", np.uint8), coef=np.array([["a"]]),
+                        intercept=np.zeros(1), vectors=np.zeros((1, 1)))
+    with pytest.raises(ModelError) as info:
+        Reader.load(path)
+    one_line(info, "reader.npz", "'coef'", "<U1")

@@ -51,6 +51,7 @@ from typing import Any, Iterator, Mapping, Sequence
 
 import numpy as np
 
+from igprm.arraycheck import check_plain_array
 from igprm.envs import ENVIRONMENTS, INTENTS, check_env, env_spec
 from igprm.envs.base import GT_NODES, Instance, child_seed, generate_instance
 from igprm.errors import DatasetError, IgprmError, ParameterError
@@ -455,6 +456,8 @@ class DatasetSplit:
 
 _ARRAYS = ("occupancy", "layers", "layer_names", "expert_cost", "start", "goal", "intent", "instruction",
            "gt_points", "gt_offsets", "tags")
+#: The arrays of a split that hold numbers (the others hold text).
+_NUMERIC = ("occupancy", "layers", "expert_cost", "start", "goal", "gt_points", "gt_offsets")
 
 
 def load_dataset(path: str | Path, split: str) -> DatasetSplit:
@@ -477,6 +480,8 @@ def load_dataset(path: str | Path, split: str) -> DatasetSplit:
             a = {k: z[k] for k in _ARRAYS}
     except (OSError, ValueError, zipfile.BadZipFile) as exc:
         raise DatasetError(f"{fpath}: unreadable split file: {exc}") from exc
+    for k in _NUMERIC:
+        check_plain_array(a[k].dtype, a[k].shape, f"{fpath}: array {k!r}", DatasetError)
     n = a["occupancy"].shape[0]
     off = a["gt_offsets"]
     if (a["occupancy"].ndim != 3 or a["layers"].shape[:2] != (n, len(a["layer_names"]))

@@ -18,6 +18,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from igprm.arraycheck import check_plain_array
 from igprm.envs import INTENTS, check_env
 from igprm.errors import InstructionError, ModelError, ParameterError
 from igprm.instructions.text import check_instruction, check_instructions
@@ -224,6 +225,8 @@ class Reader:
             raise ModelError(f"{label} does not exist") from None
         except (OSError, ValueError, KeyError) as exc:
             raise ModelError(f"{label} is not an igprm reader file ({exc})") from exc
+        for key, arr in (("coef", coef), ("intercept", intercept), ("vectors", vectors)):
+            check_plain_array(arr.dtype, arr.shape, f"{label}: array {key!r}", ModelError)
         if meta.get("format") != READER_FORMAT:
             raise ModelError(f"{label} has format {meta.get('format')!r}; expected {READER_FORMAT}")
         try:

@@ -13,6 +13,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from igprm.arraycheck import check_plain_array
 from igprm.errors import ModelError, ParameterError
 from igprm.understanding.reader import Reader
 from igprm.understanding.relevance.cache import _cache_root, _write_atomic
@@ -97,6 +98,7 @@ def _base_vectors(base: Any, texts: Sequence[str], embedder: Any) -> np.ndarray:
     path = _cache_root() / f"base-{key}.npy"
     try:
         arr = np.load(path, allow_pickle=False)
+        check_plain_array(arr.dtype, arr.shape, f"cached vectors {path}", ModelError)  # else recomputed
         if arr.shape == (len(texts), int(base.dim)) and np.isfinite(arr).all():
             return arr.astype(np.float32, copy=False)
     except (OSError, ValueError):
