@@ -10,7 +10,10 @@ from igprm.cli import main
 def test_demo_plans_every_case_and_the_building_row_follows_the_sentence(tmp_path, capsys):
     out = tmp_path / "demo.png"
     assert main(["demo", "--out", str(out)]) == 0
-    last = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    printed = capsys.readouterr().out.strip().splitlines()
+    last = json.loads(printed[-1])
+    assert sum(line.endswith(" m") and "willow" in line for line in printed) == 3  # map files in metres
+    assert sum(line.endswith(" px") for line in printed) == 6
     assert last == {"figure": str(out), "plans": 9, "solved": 9}
     assert out.stat().st_size > 10_000
     rows = json.loads(out.with_suffix(".json").read_text())

@@ -71,7 +71,9 @@ def run(args: argparse.Namespace) -> int:
     figure_plans(panels, ncols=3, out=out)
     write_json(out.with_suffix(".json"), summary)
     for row in summary:
-        status = f"length {row['length_px']:.1f} px" if row["success"] else "no path"
+        metres = row.get("length_m")  # map files: metres, as the figure says; generated crops: pixels
+        status = ("no path" if not row["success"] else
+                  f"length {metres:.1f} m" if metres is not None else f"length {row['length_px']:.1f} px")
         print(f"[{row['env']}] {row['instruction']!r}: {status}")
     print(f"wrote {out} and {out.with_suffix('.json')}")
     print(json.dumps(to_jsonable({"figure": str(out), "plans": len(summary),
