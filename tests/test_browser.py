@@ -157,3 +157,21 @@ def test_refused_instruction_shows_closest_intents_and_plan_anyway(page: Any) ->
     result = page.evaluate("window.igprm.lastResult.results[0]")
     assert result["relevance"]["verdict"] != "relevant"
     assert "unrelated" in page.inner_text("#understood") or "ambiguous" in page.inner_text("#understood")
+
+
+def test_a_refusal_replaces_the_previous_reading_and_path(page: Any) -> None:
+    pytest.importorskip("igprm.understanding.relevance", reason="the relevance module is not installed yet")
+    sc = scene()
+    click_map(page, *sc.start.tolist())
+    click_map(page, *sc.goal.tolist())
+    page.fill("#instruction", INSTRUCTION)
+    page.click("#plan-btn")
+    page.wait_for_selector("body[data-state=planned]", timeout=PLAN_TIMEOUT_MS)
+    assert "Not planned" not in page.inner_text("#understood")
+    page.fill("#instruction", "what a lovely day, shall we have tea?")
+    page.click("#plan-btn")
+    page.wait_for_selector("body[data-state=refused]", timeout=PLAN_TIMEOUT_MS)
+    understood = page.inner_text("#understood")
+    assert "Not planned" in understood and "nearest training sentence" not in understood
+    assert page.evaluate("window.igprm.state.response") is None
+    assert "No plan yet" in page.inner_text("#metrics")

@@ -454,12 +454,22 @@ async function plan(force) {
     setState("planned");
   } catch (err) {
     window.igprm.lastError = err.body || { error: "network", detail: err.message };
+    showNotPlanned(err.body ? err.body.detail : err.message);
     if (err.body && err.body.error === "instruction_refused") showRefusal(err.body);
     status(`${err.status || ""} ${err.message}`.trim(), "error");
     setState(err.body && err.body.error === "instruction_refused" ? "refused" : "error");
   } finally {
     $("plan-btn").disabled = false;
   }
+}
+
+// A refused or failed plan: the previous sentence's reading, result and path must not stay on the page.
+function showNotPlanned(detail) {
+  clearResults();
+  $("understood").replaceChildren(el("h3", {}, "Understood as"),
+    el("div", { class: "muted", id: "not-planned" }, `Not planned: ${detail || "the request failed"}`));
+  state.response = null;
+  redraw();
 }
 
 function showRefusal(body) {
