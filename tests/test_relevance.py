@@ -360,6 +360,15 @@ def test_cli_plan_refuses_with_one_line_and_force_plans(tmp_path, capsys):
     assert summary["interpretation"]["relevance"]["verdict"] == "unrelated"
 
 
+def test_cli_model_checkpoint_names_its_reader_and_the_library_refers_to_it(tmp_path, capsys):
+    checkpoint = save_checkpoint(tmp_path / "tiny.pt", tiny_payload())
+    assert main(["interpret", "--model", str(checkpoint), "--json", "take the wide gap"]) == 0
+    out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert out["env"] == "synthetic" and out["embedder"] == bundled_reader("synthetic").embedder_name
+    with pytest.raises(ModelError, match="cost-model checkpoint"):
+        rel.assess_relevance("take the wide gap", str(checkpoint))
+
+
 def test_cli_interpret_shows_the_verdict(capsys):
     assert main(["interpret", "--model", "indoor", "--json", "robot dog, hurry up", "asdf qwer"]) == 0
     out = capsys.readouterr().out.strip().splitlines()
