@@ -576,9 +576,10 @@ def route_graph(prepared: Any, *, regions: Any = None, stretch: float = DEFAULT_
         h, w = avoid.shape
         inside = avoid[np.clip(px[:, 1].astype(np.intp), 0, h - 1), np.clip(px[:, 0].astype(np.intp), 0, w - 1)]
         alive &= ~inside
-        crossing = _edges_touching(avoid, px[edges[:, 0]], px[edges[:, 1]]) & alive[edges].all(axis=1)
-        avoided_edges = int(crossing.sum())
-        usable &= ~crossing
+        if places.mode != "impassable":  # impassable: the roadmap was built with them blocked
+            crossing = _edges_touching(avoid, px[edges[:, 0]], px[edges[:, 1]]) & alive[edges].all(axis=1)
+            avoided_edges = int(crossing.sum())
+            usable &= ~crossing
     usable &= alive[edges].all(axis=1)
 
     protected = np.zeros(n, dtype=bool)

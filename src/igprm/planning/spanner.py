@@ -58,7 +58,6 @@ def dominated_edges(n: int, edges: np.ndarray, weights: np.ndarray) -> np.ndarra
     ekey = lo.astype(np.int64) * n + hi
     order = np.argsort(ekey, kind="stable")
     sorted_keys = ekey[order]
-    best = np.full(len(e), np.inf)
     deg = np.diff(g.indptr)
     reps = deg.astype(np.int64) ** 2
     ends = np.cumsum(reps)
@@ -77,10 +76,18 @@ def dominated_edges(n: int, edges: np.ndarray, weights: np.ndarray) -> np.ndarra
         key = a[sel].astype(np.int64) * n + b[sel]
         pos = np.minimum(np.searchsorted(sorted_keys, key), len(sorted_keys) - 1)
         hit = sorted_keys[pos] == key
-        np.minimum.at(best, order[pos[hit]], (g.data[i] + g.data[j])[sel][hit])
+        edge = order[pos[hit]]
+        out[edge[(g.data[i] + g.data[j])[sel][hit] < w[edge]]] = True
         start = stop
-    out[:] = best < w
     return out
+
+
+def _fewest_sources(pairs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(sources, targets) of undirected ``pairs`` (intp (K, 2)), each searched from the end
+    that occurs more often among them, so that one Dijkstra answers many pairs."""
+    count = np.bincount(pairs.ravel())
+    flip = count[pairs[:, 1]] > count[pairs[:, 0]]
+    return np.where(flip, pairs[:, 1], pairs[:, 0]), np.where(flip, pairs[:, 0], pairs[:, 1])
 
 
 def cost_spanner(n: int, edges: np.ndarray, weights: np.ndarray, stretch: float = 1.05, *,
@@ -112,7 +119,8 @@ def cost_spanner(n: int, edges: np.ndarray, weights: np.ndarray, stretch: float 
         if not len(chunk):
             continue
         kept = symmetric_graph(n, e[keep], w[keep])
-        sources, row = np.unique(e[chunk, 0], return_inverse=True)
+        u, v = _fewest_sources(e[chunk])
+        sources, row = np.unique(u, return_inverse=True)
         dist = dijkstra(kept, directed=True, indices=sources, limit=stretch * float(w[chunk].max()))
-        keep[chunk[dist[row, e[chunk, 1]] > stretch * w[chunk]]] = True
+        keep[chunk[dist[row, v] > stretch * w[chunk]]] = True
     return keep
