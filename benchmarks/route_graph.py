@@ -75,21 +75,31 @@ def measure(text: str, repeats: int, folder: Path) -> tuple[dict, object, object
 
 
 def figure(cases: list, out: Path) -> None:
+    """Two panels side by side: the map, the sentence's cost, the places and the graph's
+    two-way edges (one line each), titled with the sentence, its reading and the sizes."""
+    import textwrap
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
     from igprm.dropin.outputs import place_panels
     from igprm.dropin.result import reading_words
-    from igprm.viz import figure_plans
+    from igprm.viz import plot_plan
 
-    panels = []
-    for text, prepared, graph in cases:
+    fig = Figure(figsize=(7.5 * len(cases), 6.6), layout="constrained")
+    FigureCanvasAgg(fig)
+    for ax, (text, prepared, graph) in zip(fig.subplots(1, len(cases), squeeze=False)[0], cases):
         grid = prepared.loaded_grid
         px = grid.world_to_pixel(graph.xy)
         pairs = np.stack([graph.start, graph.end], 1)
         pairs = pairs[pairs[:, 0] < pairs[:, 1]]  # one line per two-way edge
         words = reading_words(prepared.interpretation["reading"])
-        panels.append(dict(occupancy=grid.occupancy, cost=prepared.cost_map(), roadmap_points=px,
-                           roadmap_edges=pairs, places=place_panels(prepared), roadmap_alpha=0.8,
-                           title=f'"{text}"\n{words}: {graph.n_nodes:,} nodes, {len(pairs):,} two-way edges'))
-    figure_plans(panels, ncols=len(panels), out=out, dpi=220)
+        title = textwrap.fill(f'"{text}" (read as: {words})', 80)
+        title += f"\n{graph.n_nodes:,} nodes, {len(pairs):,} two-way edges ({graph.n_edges:,} directed)"
+        plot_plan(ax, grid.occupancy, cost=prepared.cost_map(), roadmap_edges=px[pairs],
+                  places=place_panels(prepared), title=title)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=160)
 
 
 def main() -> int:
