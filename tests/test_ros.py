@@ -157,3 +157,10 @@ def test_bad_start_up_parameters_exit_with_one_line(tmp_path, params, needle):
     assert proc.wait(60) == 1
     log = (tmp_path / "node.log").read_text()
     assert needle in log and "Traceback" not in log
+
+
+def test_igprm_ros_is_the_same_node(tmp_path):
+    env = ros_env(domain_id())
+    proc = start(["-m", "igprm.cli", "ros", "--ros-args", "-p", "nodes:=1"], env, tmp_path / "cli.log")
+    assert proc.wait(60) == 1
+    assert "igprm ros: error: nodes must be" in (tmp_path / "cli.log").read_text()

@@ -226,6 +226,15 @@ def test_state_reads_a_sentence_once_and_refuses_a_bad_one(small_map):
     assert int(state.masks()["keepout"].max()) == 0
 
 
+def test_a_plan_slower_than_the_timeout_is_answered_timeout(small_map):
+    grid, regions = small_map
+    state = PlannerState(Settings(nodes=400, timeout_s=1e-9))
+    state.set_map(grid)
+    with pytest.raises(PlanFailure) as info:
+        state.plan((1.0, 1.0), (1.0, 7.0))
+    assert info.value.code == "TIMEOUT" and "planner_timeout" in str(info.value)
+
+
 @pytest.mark.parametrize("kwargs, needle", [
     ({"nodes": 1}, "nodes"), ({"nodes": -5}, "nodes"), ({"seed": -1}, "seed"),
     ({"timeout_s": math.nan}, "planner_timeout"), ({"timeout_s": -1.0}, "planner_timeout"),
