@@ -16,7 +16,8 @@ import pytest
 from igprm import Grid
 from igprm.cli import EXTRAS, main
 from igprm.mapio import save_map
-from igprm.regions import regions_from_masks, save_regions
+
+from fakes import two_rooms_with_places
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -24,17 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="module")
 def rooms(tmp_path_factory) -> tuple[Path, Path, list[str]]:
     folder = tmp_path_factory.mktemp("cli")
-    occ = np.zeros((60, 90), dtype=bool)
-    occ[[0, -1], :] = occ[:, [0, -1]] = True
-    occ[:, 44:46] = True
-    occ[25:35, 44:46] = False
-    grid = Grid(occ, 0.05, (-1.0, 2.0, 0.0))
-    save_map(grid, folder / "m.yaml")
-    kitchen = np.zeros(grid.shape, dtype=bool)
-    kitchen[5:20, 60:85] = True
-    lab = np.zeros(grid.shape, dtype=bool)
-    lab[40:55, 5:30] = True
-    save_regions(regions_from_masks({"kitchen": kitchen, "lab": lab}, grid), folder / "rooms.yaml")
+    grid, _, _ = two_rooms_with_places(folder)
     s, g = grid.pixel_to_world(np.array([[10.5, 30.5], [80.5, 45.5]]))
     argv = ["plan", "--map", str(folder / "m.yaml"), "--regions", str(folder / "rooms.yaml"), "--cost-source",
             "expert", "--nodes", "300", "--instruction", "keep to the wide passages, stay out of the kitchen",

@@ -14,14 +14,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.sparse.csgraph import dijkstra
 
-from igprm import Grid, ParameterError, RouteGraphError, load_route_graph
+from igprm import Grid, ParameterError, RouteGraphError, load_map, load_route_graph
 from igprm.cli import main
 from igprm.dropin import build_map_roadmap
 from igprm.integrations import nav2_route
 from igprm.integrations.nav2_route import MAX_ID, check_route_graph, export_route_graph, route_graph
-from igprm.mapio import save_map
 from igprm.planning.spanner import cost_spanner, dominated_edges, symmetric_graph
-from igprm.regions import regions_from_masks, save_regions
+
+from fakes import two_rooms_with_places
 
 
 # ------------------------------------------------------------------ the spanner
@@ -71,25 +71,14 @@ def test_spanner_thins_a_dense_grid_graph_and_refuses_bad_input():
 
 
 # ------------------------------------------------------------------ a small prepared map
-def _map() -> Grid:
-    occ = np.zeros((60, 90), dtype=bool)
-    occ[[0, -1], :] = occ[:, [0, -1]] = True
-    occ[:, 44:46] = True
-    occ[25:35, 44:46] = False          # a door between two rooms
-    return Grid(occ, 0.05, (-1.0, 2.0, 0.0))
-
-
 @pytest.fixture(scope="module")
 def places_file(tmp_path_factory) -> tuple[Path, Path]:
-    folder = tmp_path_factory.mktemp("route")
-    grid = _map()
-    save_map(grid, folder / "m.yaml")
-    kitchen = np.zeros(grid.shape, dtype=bool)
-    kitchen[5:20, 60:85] = True
-    lab = np.zeros(grid.shape, dtype=bool)
-    lab[40:55, 5:30] = True
-    save_regions(regions_from_masks({"kitchen": kitchen, "lab": lab}, grid), folder / "rooms.yaml")
-    return folder / "m.yaml", folder / "rooms.yaml"
+    _, m, rooms = two_rooms_with_places(tmp_path_factory.mktemp("route"))
+    return m, rooms
+
+
+def _map(places_file) -> Grid:
+    return load_map(places_file[0])
 
 
 @pytest.fixture(scope="module")
@@ -172,7 +161,7 @@ def test_report_line_and_id_limit(prepared, monkeypatch):
 
 
 def test_export_refuses_a_planner_without_roadmap_and_a_bad_file_name(places_file, prepared, tmp_path):
-    astar = build_map_roadmap(places_file[0], cost=np.zeros(_map().shape), planner="astar")
+    astar = build_map_roadmap(places_file[0], cost=np.zeros(_map(places_file).shape), planner="astar")
     with pytest.raises(ParameterError, match="no roadmap"):
         route_graph(astar)
     with pytest.raises(ParameterError, match=".geojson"):
@@ -286,7 +275,7 @@ def test_roadmap_export_and_route_check_commands(places_file, prepared, tmp_path
 
 def test_plan_writes_a_route_graph(places_file, tmp_path, capsys):
     m, rooms = places_file
-    grid = _map()
+    grid = _map(places_file)
     s, g = grid.pixel_to_world(np.array([[10.5, 30.5], [80.5, 30.5]]))
     out = tmp_path / "g.geojson"
     code = main(["plan", "--map", str(m), "--regions", str(rooms), "--instruction", "stay out of the kitchen",
