@@ -160,6 +160,14 @@ def test_report_line_and_id_limit(prepared, monkeypatch):
         route_graph(prepared)
 
 
+def test_a_plain_prm_roadmap_exports_lengths_and_keeps_its_dead_ends(places_file):
+    prm = build_map_roadmap(places_file[0], planner="prm", nodes=200, seed=1)
+    graph, report = route_graph(prm)
+    assert report.dead_ends == 0 and report.stretch_max <= 1.05
+    d = graph.xy[graph.end] - graph.xy[graph.start]
+    assert np.allclose(graph.cost, np.hypot(d[:, 0], d[:, 1]), atol=1e-3)  # metres of length
+
+
 def test_export_refuses_a_planner_without_roadmap_and_a_bad_file_name(places_file, prepared, tmp_path):
     astar = build_map_roadmap(places_file[0], cost=np.zeros(_map(places_file).shape), planner="astar")
     with pytest.raises(ParameterError, match="no roadmap"):

@@ -601,7 +601,10 @@ def route_graph(prepared: Any, *, regions: Any = None, stretch: float = DEFAULT_
     idx = np.flatnonzero(usable)
     keep = np.zeros(len(edges), dtype=bool)
     keep[idx[cost_spanner(n, edges[idx], weights[idx], stretch)]] = True
-    costly = (rm.weights / np.maximum(length_px, 1e-12) - rm.floor) >= dead_end_cost
+    if rm.policy == "igprm":  # a "prm" roadmap's weights are lengths: no dead end is costly
+        costly = (rm.weights / np.maximum(length_px, 1e-12) - rm.floor) >= dead_end_cost
+    else:
+        costly = np.zeros(len(edges), dtype=bool)
     before = np.bincount(edges[keep].ravel(), minlength=n) > 0
     spanned = np.flatnonzero(keep)
     keep[spanned] = _prune_dead_ends(n, edges[spanned], costly[spanned], protected)
