@@ -127,7 +127,7 @@ class PlannerState:
         """Record that the map or the sentence (``what``: "map", "instruction") was refused;
         goals wait for the next map or sentence."""
         self.refused, self.refusal = what, reason
-        logger.warning("refused %s: %s", what, reason)
+        logger.debug("refused %s: %s", what, reason)  # the node logs the one line
 
     def _prepare(self) -> None:
         if self.grid is None:
