@@ -212,6 +212,7 @@ REFUSALS = {
     "NaN coordinate": (lambda d: d["features"][0]["geometry"].update(coordinates=[float("nan"), 0.0]), "finite"),
     "short coordinate": (lambda d: d["features"][0]["geometry"].update(coordinates=[1.0]), "finite"),
     "string cost": (lambda d: d["features"][2]["properties"].update(cost="1"), "finite number"),
+    "negative cost": (lambda d: d["features"][3]["properties"].update(cost=-1.0, overridable=True), "negative"),
     "zero fixed cost": (lambda d: d["features"][2]["properties"].update(cost=0.0), "no positive cost"),
     "bad overridable": (lambda d: d["features"][2]["properties"].update(overridable="no"), "true or false"),
     "metadata not an object": (lambda d: d["features"][2]["properties"].update(metadata=[1]), "object"),

@@ -273,6 +273,8 @@ def route_graph_from_geojson(doc: Any, where: str = "route graph") -> RouteGraph
             if c is None:
                 raise RouteGraphError(f"{at} (edge {ident}): cost must be a finite number, got "
                                       f"{props['cost']!r}"[:200])
+            if c < 0:
+                raise RouteGraphError(f"{at} (edge {ident}): cost {c:g} is negative; Nav2 plans with costs > 0")
             cost = c
         over = props.get("overridable", True)
         if not isinstance(over, bool):
@@ -324,7 +326,7 @@ def load_route_graph(path: PathLike) -> RouteGraph:
         RouteGraphError: a missing or unreadable file, a document without nodes or edges,
             a feature without an id, a duplicate id, an id over :data:`MAX_ID`, an edge whose
             ``startid``/``endid`` names no node, non-finite coordinates, a cost that is not a
-            finite number (or not positive on an edge that is not overridable), metadata
+            finite number >= 0 (or not positive on an edge that is not overridable), metadata
             that is not an object; one line each.
     """
     doc, where = _read_document(path)
