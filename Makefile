@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 TORCH := torch==2.13.0
 
-.PHONY: demo test test-all lint bench serve browser clean-venv
+.PHONY: demo test test-slow test-all lint bench serve browser clean-venv
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -44,6 +44,11 @@ ros: $(ROS_STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+# The tests marked slow (the 1,000-case fuzz runs per file kind and seed, the real-engine
+# web fuzz, ...): a few minutes; .ci/run runs them after `make test`.
+test-slow: $(STAMP)
+	$(BIN)/python -m pytest -m slow
 
 test-all: $(STAMP)
 	$(BIN)/python -m pytest -m ''
