@@ -34,8 +34,6 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from igprm.experiments.wholemaps import far_pairs, synthetic_steps
-
 logger = logging.getLogger(__name__)
 
 WIDE_SENTENCES: tuple[str, ...] = ("Keep to the wide corridors.", "Stay in broad, open passages.",
@@ -158,8 +156,9 @@ def run_effect_benchmark(*, maps: Sequence[str] = DEFAULT_MAPS, model: Any = "bu
     from tqdm import tqdm
 
     from igprm.envs.building import clearance_m
-    from igprm.mapio import bundled_map_path, load_map
     from igprm.errors import ParameterError
+    from igprm.experiments.wholemaps import far_pairs, synthetic_steps
+    from igprm.mapio import bundled_map_path, load_map
     from igprm.model.costmodel import CostModel
 
     if cost_source not in ("model", "expert"):
