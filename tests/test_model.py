@@ -149,8 +149,9 @@ def test_save_load_gives_identical_predictions(tmp_path):
     with torch.inference_mode():
         emb = torch.from_numpy(proj.apply(fake.embed([text])))
         expected = torch.sigmoid(net(torch.from_numpy(occ.astype(np.float32))[None, None], emb))[0, 0].numpy()
-    first = CostModel.load(path, embedder=fake).predict(occ, text)
-    second = CostModel.load(path, embedder=FakeEmbedder()).predict(Grid(occ), text)
+    # the network on the sentence's own embedding (the paper's conditioning, named explicitly)
+    first = CostModel.load(path, embedder=fake).predict(occ, text, conditioning="sentence")
+    second = CostModel.load(path, embedder=FakeEmbedder()).predict(Grid(occ), text, conditioning="sentence")
     assert first.dtype == np.float32 and first.shape == (20, 27)
     assert np.array_equal(first, second)
     np.testing.assert_allclose(first, expected, atol=1e-5)

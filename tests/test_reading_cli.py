@@ -38,7 +38,8 @@ def test_cli_building_json_equals_python_read(capsys: pytest.CaptureFixture) -> 
     payload = _last_json(capsys.readouterr().out)
     assert payload["accuracy"] is None
     assert [s["reading"] for s in payload["sentences"]] == [read(t).to_dict() for t in texts]
-    assert all(set(s) == {"text", "reading"} for s in payload["sentences"])  # no intents
+    assert all(set(s) == {"text", "intent", "reading"} for s in payload["sentences"])
+    assert [s["intent"] for s in payload["sentences"]] == ["wide+careful+wheeled", "none"]  # the reading keys
 
 
 def test_cli_regions_give_canonical_names_and_unknown_places(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:

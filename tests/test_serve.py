@@ -564,11 +564,25 @@ class FakeRelevance:
                 "message": f"{self.text!r} does not look like a route instruction; closest: wide, narrow",
                 "ok": self.ok}
 
+    def summary(self) -> dict[str, Any]:
+        return {k: self.to_dict()[k] for k in ("verdict", "score", "threshold", "message")}
+
+
+def fake_check_relevance(text: str, model: Any, *, force: bool = False) -> FakeRelevance:
+    """The relevance check as the gate calls it: raises for "weather" sentences unless forced."""
+    from igprm.errors import IrrelevantInstructionError
+
+    rel = FakeRelevance(text, "unrelated" if "weather" in text else "relevant")
+    if not rel.ok and not force:
+        raise IrrelevantInstructionError(rel.to_dict()["message"], relevance=rel)
+    return rel
+
 
 def test_refused_instruction_is_422_with_closest_intents_and_force_plans_anyway(monkeypatch: Any) -> None:
+    import igprm.understanding.relevance as relevance
+
     app = create_app(Settings(timeout_s=TEST_TIMEOUT_S))
-    monkeypatch.setattr(app.state.engine, "relevance",
-                        lambda text, model: FakeRelevance(text, "unrelated" if "weather" in text else "relevant"))
+    monkeypatch.setattr(relevance, "check_relevance", fake_check_relevance)
     with TestClient(app) as c:
         body = error_of(c.post("/api/plan", json={**GOOD, "instruction": "what is the weather in Paris"}), 422,
                         "instruction_refused")
@@ -583,8 +597,10 @@ def test_refused_instruction_is_422_with_closest_intents_and_force_plans_anyway(
         r = forced.json()["results"][0]
         assert r["relevance"]["verdict"] == "unrelated"
         assert r["interpretation"]["relevance"]["verdict"] == "unrelated"
+        judged = c.post("/api/plan", json={**GOOD, "instruction": "hmm, well then"}).json()["results"][0]
+        assert judged["relevance"]["verdict"] == "relevant"
         ok = c.post("/api/plan", json=GOOD).json()["results"][0]
-        assert ok["relevance"]["verdict"] == "relevant"
+        assert ok["relevance"] is None  # read clearly by the structured reader: planned by its reading, unjudged
 
 
 def test_real_relevance_check_refuses_chit_chat(client: TestClient) -> None:

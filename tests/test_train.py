@@ -119,7 +119,8 @@ def test_best_checkpoint_reproduces_the_recorded_validation_loss(tmp_path, data)
     result = _run(tmp_path / "run", data, epochs=2)
     model = CostModel.load(result.best_path, embedder=FakeEmbedder())
     val = data[1]
-    costs = np.stack(model.predict_batch(list(val.occupancy), val.instruction))
+    # validation conditions on each sentence's own embedding, as training does
+    costs = np.stack(model.predict_batch(list(val.occupancy), val.instruction, conditioning="sentence"))
     p = np.clip(costs.astype(np.float64), 1e-7, 1 - 1e-7)
     bce = -np.mean(val.expert_cost * np.log(p) + (1 - val.expert_cost) * np.log(1 - p))
     assert bce == pytest.approx(result.best_val_loss, rel=1e-3)

@@ -418,7 +418,7 @@ def test_fixture_rule_and_fraction() -> None:
             self.zero = zero
             self.intent = {s.text: s.intent for s in load_corpus("synthetic").split("unseen")}
 
-        def predict_batch(self, grids, texts):
+        def predict_batch(self, grids, texts, conditioning=None):
             out = []
             for grid, text in zip(grids, texts):
                 cost = np.asarray(grid, dtype=np.float32).copy()
@@ -449,9 +449,13 @@ def test_costmodel_interpret_reads_the_models_own_embedding(bow_registered: None
     from igprm.model.costmodel import CostModel
 
     monkeypatch.setattr(api, "_READERS", {})
-    fake = SimpleNamespace(embedder=BagOfWords(), env="synthetic", data={})
+    fake = SimpleNamespace(embedder=BagOfWords(), env="synthetic", data={})  # a custom model: sentence only
     got = CostModel.interpret(fake, "  take the wide gap ")  # type: ignore[arg-type]
-    assert got.text == "take the wide gap" and got.embedder == "test-bow"
-    assert got.to_dict() == Reader.fit("synthetic", BagOfWords()).read(["take the wide gap"])[0].to_dict()
+    doc = got.to_dict()
+    readout = Reader.fit("synthetic", BagOfWords()).read(["take the wide gap"])[0].to_dict()
+    assert got.text == "take the wide gap" and doc["embedder"] == "test-bow"
+    assert {k: doc[k] for k in readout} == readout  # the embedding readout, as the network sees it
+    assert doc["conditioning"] == "sentence" and doc["embedding_intent"] == readout["intent"]
+    assert doc["reading"]["passage"] == "wide"       # and the one structured reading beside it
     with pytest.raises(ModelError, match="records no environment"):
         CostModel.interpret(SimpleNamespace(embedder=BagOfWords(), env=None, data={}), "go")  # type: ignore[arg-type]

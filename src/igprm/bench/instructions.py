@@ -8,9 +8,10 @@ Reports (``--json``: one JSON object as the last line):
 * ``fixture_frac``: on a 64 x 64 map with one wall holding a narrow (3 px) and a wide (10 px)
   gap, the share of unseen synthetic sentences whose predicted cost (mean over the gap's
   passage mask) is >= 0.5 over the disfavoured gap and < 0.5 over the favoured one (both
-  < 0.5 for ``shortest``); null when no synthetic cost model can be loaded;
-  ``fixture_frac_reading``: the same with the network conditioned on the structured
-  reading (:mod:`igprm.model.anchored`, the drop-in planner's default);
+  < 0.5 for ``shortest``), predicted by the library call ``CostModel.predict_batch`` with
+  its default conditioning (the reading, as the planner plans); null when no synthetic
+  cost model can be loaded; ``fixture_frac_sentence``: the same with the paper's
+  conditioning on the sentence's own embedding (``conditioning="sentence"``);
 * ``embed_ms``: median time to embed one new sentence with the bundled adapted embedder, warm;
 * ``interpret_cold_s``: wall time of a fresh ``igprm interpret --model synthetic TEXT``
   process (interpreter start included), median of ``--cold-runs``;

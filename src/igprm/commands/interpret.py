@@ -7,10 +7,12 @@
 Every sentence gets its structured reading (:func:`igprm.reading.read`: passage, pace,
 robot, avoid, via, with confidences and evidence); ``--regions`` names the known places
 (a regions file, :func:`igprm.regions.load_regions`). For the paper's models (synthetic,
-indoor, their readers and checkpoints) the intent is derived from the reading, with the
-model's embedding reader filling fields the sentence leaves unsaid
-(:func:`igprm.understanding.ensemble.paper_intent`); ``--model building`` has no intents, only readings
-(and a labelled file's keys are reading keys such as "wide+careful").
+indoor and their checkpoints) each sentence is read once (:func:`igprm.costs.make_request`)
+and interpreted exactly as the planner reports it (:meth:`igprm.CostModel.interpret`): the
+intent is derived from the reading, with the model's embedding reader filling fields the
+sentence leaves unsaid (:func:`igprm.understanding.ensemble.paper_intent`); a reader file
+(``.npz``) gives its embedding readout beside the reading. For ``--model building`` the
+intent is the reading key, and a labelled file's keys are reading keys ("wide+careful").
 
 ``--file`` holds one sentence a line, or the JSON object ``{intent: [sentences]}`` that
 ``igprm evaluate --instructions`` takes (then the accuracy is reported too). Each line also
@@ -19,7 +21,7 @@ gives the relevance verdict (relevant, ambiguous or unrelated: see
 [{"text", "intent", "probabilities", "reading", "intent_source", "embedding_intent",
 "nearest", "similarity", ..., "relevance": {"verdict", "score", "threshold", "message",
 ...}}], "accuracy"}`` (accuracy null unless the file carries intents; for ``building`` each
-sentence is ``{"text", "reading"}``).
+sentence is ``{"text", "intent", "reading"}``).
 """
 
 from __future__ import annotations
@@ -113,21 +115,29 @@ def _reading_line(reading: object) -> str:
     return line
 
 
+def _requests(texts: list[str], places: object | None) -> list:
+    """One :class:`igprm.costs.Request` per sentence: each is read once, with the places."""
+    from igprm.costs import make_request
+    from igprm.embed.base import check_instructions
+
+    return [make_request(t, regions=places) for t in check_instructions(texts)]
+
+
 def run_building(args: argparse.Namespace, texts: list[str], places: object | None) -> int:
-    """``--model building``: readings only (no intents); a labelled file's keys are reading keys."""
-    from igprm.reading import read_many, reading_key
+    """``--model building``: readings (the intent is the reading key); a labelled file's keys
+    are reading keys."""
+    from igprm.reading.fields import reading_key
 
     expected = None
     if args.file:
         texts, expected = read_sentence_file(args.file, "building")
-    readings = read_many(texts, places)
-    rows = [{"text": r.text, "reading": r.to_dict()} for r in readings]
+    readings = [r.reading for r in _requests(texts, places)]
+    rows = [{"text": r.text, "intent": reading_key(r.fields()), "reading": r.to_dict()} for r in readings]
     accuracy = None
     if expected is not None:
-        for row, r, want in zip(rows, readings, expected):
+        for row, want in zip(rows, expected):
             row["expected"] = want
-            row["reading_key"] = reading_key(r.fields())
-        accuracy = round(sum(r["reading_key"] == r["expected"] for r in rows) / len(rows), 4)
+        accuracy = round(sum(r["intent"] == r["expected"] for r in rows) / len(rows), 4)
     for r in readings:
         print(f"{r.text!r}")
         print(_reading_line(r))
@@ -136,6 +146,34 @@ def run_building(args: argparse.Namespace, texts: list[str], places: object | No
     if args.json:
         print_json_line({"sentences": rows, "accuracy": accuracy, "env": "building"})
     return 0
+
+
+def _paper_rows(args: argparse.Namespace, texts: list[str], places: object | None) -> tuple[list, list, str, str]:
+    """(rows, requests, env, embedder) of the paper's models: a bundled model or checkpoint
+    interprets through its cost model (:meth:`igprm.CostModel.interpret`, the planner's
+    interpretation); a reader file through its embedding reader."""
+    from igprm.understanding.relevance import assess_relevance
+
+    requests = _requests(texts, places)
+    if Path(args.model).suffix == ".npz":  # a reader file: no cost network, its readout only
+        from igprm.understanding.ensemble import paper_intent
+
+        reader = load_reader_arg(args.model)
+        rows = []
+        for req, r in zip(requests, reader.read([q.text for q in requests])):
+            intent, probabilities, source = paper_intent(req.reading, reader.env, lambda _text, r=r: r)
+            rows.append({**r.to_dict(), "intent": intent, "probabilities": probabilities, "intent_source": source,
+                         "embedding_intent": r.intent, "reading": req.reading.to_dict(),
+                         "relevance": assess_relevance(req.text, reader).to_dict()})
+        return rows, requests, reader.env, reader.embedder_name
+    from igprm.costs import LearnedCost
+    from igprm.model.resolve import resolve_model
+
+    model, _ = resolve_model(args.model)
+    source = LearnedCost(model)
+    rows = [{**source.interpretation(req), "relevance": assess_relevance(req.text, model).to_dict()}
+            for req in requests]
+    return rows, requests, model.env, model.embedder_name
 
 
 def run(args: argparse.Namespace) -> int:
@@ -148,40 +186,25 @@ def run(args: argparse.Namespace) -> int:
     places = load_places(args.regions)
     if args.model == "building":
         return run_building(args, list(args.texts), places)
-    from igprm.instructions.text import check_instructions
-    from igprm.reading import read_many
-    from igprm.understanding.ensemble import paper_intent
-    from igprm.understanding.relevance import assess_relevance
-
-    reader = load_reader_arg(args.model)
     expected = None
     texts = list(args.texts)
     if args.file:
-        texts, expected = read_sentence_file(args.file, reader.env)
-    texts = check_instructions(texts)
-    readings = read_many(texts, places)
-    results = reader.read(texts)
-    verdicts = [assess_relevance(t, reader) for t in texts]
-    rows = []
-    for reading, r, v in zip(readings, results, verdicts):
-        intent, probabilities, source = paper_intent(reading, reader.env, lambda _text, r=r: r)
-        rows.append({**r.to_dict(), "intent": intent, "probabilities": probabilities,
-                     "intent_source": source, "embedding_intent": r.intent,
-                     "reading": reading.to_dict(), "relevance": v.to_dict()})
+        env = load_reader_arg(args.model).env if Path(args.model).suffix in (".npz", ".pt") else args.model
+        texts, expected = read_sentence_file(args.file, env)
+    rows, requests, env, embedder = _paper_rows(args, texts, places)
     accuracy = None
     if expected is not None:
         for row, want in zip(rows, expected):
             row["expected"] = want
         accuracy = round(sum(r["intent"] == r["expected"] for r in rows) / len(rows), 4)
-    for row, r, v, reading in zip(rows, results, verdicts, readings):
-        probs = ", ".join(f"{k} {p:.2f}" for k, p in row["probabilities"].items())
-        print(f"{r.text!r} -> {row['intent']} ({probs}); nearest training sentence "
-              f"{r.nearest!r} ({r.nearest_intent}, cosine {r.similarity:.2f})")
-        print(_reading_line(reading))
-        print(f"    {v.verdict}: {v.message}")
+    for row, req in zip(rows, requests):
+        probs = ", ".join(f"{k} {p:.2f}" for k, p in (row.get("probabilities") or {}).items())
+        print(f"{req.text!r} -> {row['intent']} ({probs}); nearest training sentence "
+              f"{row.get('nearest')!r} ({row.get('nearest_intent')}, cosine {row.get('similarity', 0.0):.2f})")
+        print(_reading_line(req.reading))
+        print(f"    {row['relevance']['verdict']}: {row['relevance']['message']}")
     if accuracy is not None:
         print(f"accuracy {accuracy:.3f} over {len(rows)} sentences")
     if args.json:
-        print_json_line({"sentences": rows, "accuracy": accuracy, "env": reader.env,
-                         "embedder": reader.embedder_name})
+        print_json_line({"sentences": rows, "accuracy": accuracy, "env": env, "embedder": embedder})
     return 0

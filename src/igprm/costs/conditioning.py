@@ -28,6 +28,7 @@ from typing import Any, ClassVar, Mapping, Sequence
 
 import numpy as np
 
+from igprm.costs.network import CostNetwork
 from igprm.costs.request import Request
 from igprm.errors import ModelError
 
@@ -54,11 +55,11 @@ class Conditioning:
     #: the sentence embedding holds (the paper's models).
     embedding_readout: ClassVar[bool] = False
 
-    def vectors(self, model: Any, requests: Sequence[Request]) -> np.ndarray:
+    def vectors(self, model: CostNetwork, requests: Sequence[Request]) -> np.ndarray:
         """float32 (n, embed_dim): the network's conditioning vector of each request."""
         raise NotImplementedError
 
-    def describe(self, model: Any, request: Request) -> dict[str, Any]:
+    def describe(self, model: CostNetwork, request: Request) -> dict[str, Any]:
         """What the network understood: ``intent`` (and what it was conditioned on)."""
         raise NotImplementedError
 
@@ -71,14 +72,14 @@ class ReadingCode(Conditioning):
 
     option, kind = "reading", "code"
 
-    def vectors(self, model: Any, requests: Sequence[Request]) -> np.ndarray:
+    def vectors(self, model: CostNetwork, requests: Sequence[Request]) -> np.ndarray:
         from igprm.embed.reading import field_codes
 
         if not requests:
             return np.zeros((0, model.embed_dim), dtype=np.float32)
         return np.asarray(model.project(field_codes([r.reading.fields() for r in requests])), dtype=np.float32)
 
-    def describe(self, model: Any, request: Request) -> dict[str, Any]:
+    def describe(self, model: CostNetwork, request: Request) -> dict[str, Any]:
         from igprm.reading.fields import reading_key
 
         return {"intent": reading_key(request.reading.fields())}
@@ -90,19 +91,19 @@ class IntentPrototype(Conditioning):
     option, kind = "reading", "prototype"
     judges_relevance = embedding_readout = True
 
-    def intents(self, model: Any, requests: Sequence[Request]) -> list[tuple[str, dict[str, float], str]]:
+    def intents(self, model: CostNetwork, requests: Sequence[Request]) -> list[tuple[str, dict[str, float], str]]:
         """(intent, probabilities, source) of each request's reading."""
         from igprm.understanding.ensemble import paper_intent
 
         return [paper_intent(r.reading, model.env) for r in requests]
 
-    def vectors(self, model: Any, requests: Sequence[Request]) -> np.ndarray:
+    def vectors(self, model: CostNetwork, requests: Sequence[Request]) -> np.ndarray:
         if not requests:
             return np.zeros((0, model.embed_dim), dtype=np.float32)
         protos = prototypes(model)
         return np.asarray(model.embed([protos[i] for i, _, _ in self.intents(model, requests)]), dtype=np.float32)
 
-    def describe(self, model: Any, request: Request) -> dict[str, Any]:
+    def describe(self, model: CostNetwork, request: Request) -> dict[str, Any]:
         intent, probabilities, source = self.intents(model, [request])[0]
         return {"intent": intent, "probabilities": probabilities, "intent_source": source,
                 "conditioned_on": prototypes(model)[intent]}
@@ -114,12 +115,12 @@ class SentenceEmbedding(Conditioning):
     option, kind = "sentence", "sentence"
     judges_relevance = embedding_readout = True
 
-    def vectors(self, model: Any, requests: Sequence[Request]) -> np.ndarray:
+    def vectors(self, model: CostNetwork, requests: Sequence[Request]) -> np.ndarray:
         if not requests:
             return np.zeros((0, model.embed_dim), dtype=np.float32)
         return np.asarray(model.embed([r.text for r in requests]), dtype=np.float32)
 
-    def describe(self, model: Any, request: Request) -> dict[str, Any]:
+    def describe(self, model: CostNetwork, request: Request) -> dict[str, Any]:
         return {"conditioned_on": request.text}
 
 
@@ -172,7 +173,7 @@ _PROTOTYPES: dict[tuple[str, str, str], dict[str, str]] = {}
 _LOCK = threading.Lock()
 
 
-def compute_prototypes(model: Any, corpus: str = "paper") -> dict[str, str]:
+def compute_prototypes(model: CostNetwork, corpus: str = "paper") -> dict[str, str]:
     """Intent -> prototype sentence of ``model``'s environment: the seen sentence of
     ``corpus`` whose embedding (``model.embed``) is closest to its intent's mean embedding
     (ties: the first)."""
@@ -194,7 +195,7 @@ def _bundled_prototypes(env: str) -> Any:
     return bundled_dir(env) / PROTOTYPES_FILE
 
 
-def write_prototypes(model: Any, corpus: str = "paper") -> Any:
+def write_prototypes(model: CostNetwork, corpus: str = "paper") -> Any:
     """Write :func:`compute_prototypes` of a bundled paper model beside its adapter."""
     import json
 
@@ -204,7 +205,7 @@ def write_prototypes(model: Any, corpus: str = "paper") -> Any:
     return atomic_write(_bundled_prototypes(model.env), (json.dumps(doc, indent=2) + "\n").encode())
 
 
-def prototypes(model: Any, corpus: str = "paper") -> dict[str, str]:
+def prototypes(model: CostNetwork, corpus: str = "paper") -> dict[str, str]:
     """:func:`compute_prototypes` of ``model``, read from the file shipped beside the bundled
     adapter when it records the same embedder and corpus, else computed (once per
     embedder, environment, corpus and process)."""

@@ -48,7 +48,7 @@ def make_request(text: str, *, regions: Any = None, layers: Any = (), force: boo
     Raises:
         InstructionError: an empty, whitespace-only, over-long or non-string sentence.
     """
-    from igprm.embed.base import check_instruction
+    from igprm.instructions.text import check_instruction
     from igprm.reading import read
 
     checked = check_instruction(text)

@@ -25,6 +25,7 @@ import numpy as np
 
 from igprm.costs.conditioning import Conditioning, conditioning_for
 from igprm.costs.gating import Verdict, gate
+from igprm.costs.network import CostNetwork
 from igprm.costs.request import Request
 from igprm.costs.tiling import DEFAULT_MARGIN, DEFAULT_TILE, predict_tiled
 from igprm.grid import Grid
@@ -66,7 +67,7 @@ class LearnedCost:
 
     name = "model"
 
-    def __init__(self, model: Any, conditioning: str | None = None, *, tile: int = DEFAULT_TILE,
+    def __init__(self, model: CostNetwork, conditioning: str | None = None, *, tile: int = DEFAULT_TILE,
                  margin: int = DEFAULT_MARGIN, progress: bool = False) -> None:
         self.model = model
         self.conditioning: Conditioning = conditioning_for(getattr(model, "data", None) or {}, conditioning)

@@ -21,6 +21,7 @@ from igprm.costmap import check_cost_map
 from igprm.dropin.inputs import check_map_size, default_pixels, load_planning_map, map_point
 from igprm.dropin.layers import with_layers
 from igprm.dropin.options import PlanOptions
+from igprm.costs.network import ModelRef
 from igprm.costs.places import PlaceRequest
 from igprm.dropin.places import blocked_grid, layout
 from igprm.dropin.prepared import MapRoadmap
@@ -50,7 +51,7 @@ def _check_request(instruction: Any, cost: Any, options: PlanOptions) -> None:
                              "use planner 'prm' for the plain shortest roadmap path")
 
 
-def build_map_roadmap(map_path_or_grid: Any, instruction: str | None = None, *, model: Any = None,
+def build_map_roadmap(map_path_or_grid: Any, instruction: str | None = None, *, model: ModelRef = None,
                       cost: Any = None, regions: Any = None, layers: Mapping[str, Any] | None = None,
                       options: PlanOptions | None = None, **overrides: Any) -> MapRoadmap:
     """Prepare a map for queries: load, resample, cost map, places, roadmap (module docstring).
@@ -98,7 +99,7 @@ def _load_regions(regions: Any, grid: Grid) -> Any:
     raise ParameterError(f"regions must be a regions file or igprm.regions.Regions, got {type(regions).__name__}")
 
 
-def cost_source_for(instruction: str | None, model: Any, cost: Any, grid: Grid, options: PlanOptions
+def cost_source_for(instruction: Any, model: ModelRef, cost: Any, grid: Grid, options: PlanOptions
                     ) -> tuple[Any, str | None, str | None]:
     """(:class:`~igprm.costs.CostSource`, model name, model fingerprint) of a request: the
     given cost map, the expert rule of the reading (``cost_source="expert"``), or the
@@ -121,7 +122,7 @@ def cost_source_for(instruction: str | None, model: Any, cost: Any, grid: Grid, 
                         progress=options.progress), name, model_identity(cost_model))
 
 
-def prepare(grid: Grid, kind: str, label: str, instruction: Any, *, model: Any, cost: Any,
+def prepare(grid: Grid, kind: str, label: str, instruction: Any, *, model: ModelRef, cost: Any,
             options: PlanOptions, regions: Any = None, layers: Mapping[str, Any] | None = None,
             load_ms: float = 0.0) -> MapRoadmap:
     """:func:`build_map_roadmap` on a loaded map (request checked by the caller).
@@ -209,7 +210,7 @@ def prepare(grid: Grid, kind: str, label: str, instruction: Any, *, model: Any, 
 
 
 def plan_on_map(map_path_or_grid: Any, start: Any, goal: Any, instruction: str | None = None, *,
-                model: Any = None, cost: Any = None, pixels: bool | None = None, regions: Any = None,
+                model: ModelRef = None, cost: Any = None, pixels: bool | None = None, regions: Any = None,
                 layers: Mapping[str, Any] | None = None, options: PlanOptions | None = None,
                 **overrides: Any) -> MapPlanResult:
     """Plan one path on a map: :func:`build_map_roadmap` then :meth:`MapRoadmap.query`.

@@ -1,5 +1,5 @@
-"""Instruction-conditioned cost-map networks: backbones, the conditioning wrapper,
-checkpoints, training, ONNX export and the public :class:`CostModel`.
+"""Instruction-conditioned cost-map networks: backbones, checkpoints, training, ONNX
+export and the public :class:`CostModel` (conditioned through :mod:`igprm.costs`).
 
 Names are imported lazily, so that ``import igprm.model.export`` or a :class:`CostModel`
 loaded from an ONNX export does not import torch.

@@ -13,6 +13,7 @@ import threading
 from pathlib import Path
 from typing import Any
 
+from igprm.costs.network import CostNetwork, ModelRef
 from igprm.errors import ModelError
 
 #: The model used on map files when none is named (DESIGN.md: the building model).
@@ -27,7 +28,7 @@ def is_model_object(model: Any) -> bool:
     return hasattr(model, "embed") and hasattr(model, "predict_embedded")
 
 
-def resolve_model(model: Any = None) -> tuple[Any, str]:
+def resolve_model(model: ModelRef = None) -> tuple[CostNetwork, str]:
     """(model, name) for ``model``: None (:data:`DEFAULT_MAP_MODEL`), a bundled name
     ("building", "indoor", "synthetic"), a ``.pt`` checkpoint path, or a model object.
     Loaded models are cached per process.
@@ -54,14 +55,7 @@ def resolve_model(model: Any = None) -> tuple[Any, str]:
                      f"got {type(model).__name__}")
 
 
-def reads_fields(model: Any) -> bool:
-    """Whether ``model`` is conditioned on the structured reading's fields (the building
-    model: its checkpoint records ``data.condition == "label"``) rather than on a sentence
-    embedding (the paper's models)."""
-    return (getattr(model, "data", None) or {}).get("condition") == "label"
-
-
-def model_identity(model: Any) -> str | None:
+def model_identity(model: CostNetwork) -> str | None:
     """The model's fingerprint (:attr:`igprm.CostModel.fingerprint`: SHA-256 of its network
     config and weights, the same for a checkpoint and its ONNX export), or None for model
     objects that have none."""

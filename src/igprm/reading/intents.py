@@ -81,8 +81,11 @@ def intent_of(reading: Reading, env: str) -> tuple[str, dict[str, float]]:
     check_paper_env(env)
     if not isinstance(reading, Reading):
         raise InstructionError(f"intent_of() takes a Reading, got {type(reading).__name__}")
-    probs = _synthetic(reading) if env == "synthetic" else _indoor(reading)
-    return _normalised(probs, env)
+    return _normalised(_INTENT_RULES[env](reading), env)
+
+
+#: env -> the rule giving each paper intent's unnormalised probability from a reading.
+_INTENT_RULES = {"synthetic": _synthetic, "indoor": _indoor}
 
 
 def _normalised(probs: Mapping[str, float], env: str) -> tuple[str, dict[str, float]]:

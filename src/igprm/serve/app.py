@@ -151,7 +151,9 @@ def create_app(settings: Settings | None = None, *, engine_factory: EngineFactor
     @app.get("/api/models")
     async def models() -> dict[str, Any]:
         info = await blocking(engine.model_info)
-        default = "synthetic" if "synthetic" in engine.models else (engine.models[0] if engine.models else None)
+        listed = maps.list()  # the first map's own model (serve.maps: the map-file model or synthetic)
+        default = listed[0].model if listed and listed[0].model in engine.models else \
+            (engine.models[0] if engine.models else None)
         return {"models": info, "default": default}
 
     @app.get("/api/maps")

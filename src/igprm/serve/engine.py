@@ -70,16 +70,15 @@ class PlanQuery:
 
 
 def available_models() -> tuple[str, ...]:
-    """Bundled cost models the page offers: the building model and the paper's models."""
+    """Bundled cost models the page offers (the building model and the paper's models)."""
     from igprm.model.costmodel import CostModel
 
-    return tuple(n for n in CostModel.available_pretrained() if n in ENVS or n == BUILDING)
+    return CostModel.available_pretrained()
 
 
-#: The reading-conditioned model for map files (igprm.model.resolve.DEFAULT_MAP_MODEL).
-BUILDING = "building"
-#: Example sentences the page offers for the building model, one group per field.
-BUILDING_EXAMPLES: dict[str, list[str]] = {
+#: Example sentences the page offers for a model conditioned on the reading's fields (the
+#: building model), one group per field.
+FIELD_EXAMPLES: dict[str, list[str]] = {
     "passage wide": ["Keep to the wide corridors.", "No squeezing through tight spots."],
     "passage narrow": ["Take the narrow shortcut between the shelves."],
     "pace careful": ["Drive carefully, the tray is full.", "Keep a safe distance from the walls."],
@@ -89,13 +88,13 @@ BUILDING_EXAMPLES: dict[str, list[str]] = {
 }
 
 
-def examples(env: str, per_intent: int = EXAMPLES_PER_INTENT) -> dict[str, list[str]]:
-    """A few example sentences per intent of ``env`` (paper corpus first), or per reading
-    field for the building model."""
+def examples(env: str | None, per_intent: int = EXAMPLES_PER_INTENT) -> dict[str, list[str]]:
+    """A few example sentences per intent of a paper environment ``env`` (paper corpus
+    first), or per reading field for any other (the building model)."""
     from igprm.instructions.corpus import load_corpus
 
-    if env == BUILDING:
-        return {k: list(v) for k, v in BUILDING_EXAMPLES.items()}
+    if env not in ENVS:
+        return {k: list(v) for k, v in FIELD_EXAMPLES.items()}
     out: dict[str, list[str]] = {intent: [] for intent in INTENTS[env]}
     for corpus in ("paper", "extended"):
         for intent, texts in load_corpus(env, corpus).by_intent("seen").items():
@@ -139,9 +138,18 @@ class PlanEngine:
         return model
 
     def model_info(self) -> list[dict[str, Any]]:
-        return [{"name": n, "env": n, "intents": list(INTENTS.get(n, ())) if n != BUILDING else [],
-                 "reads": "fields" if n == BUILDING else "intents", "examples": examples(n)}
-                for n in self.models]
+        """Each offered model: its environment, whether it reads the reading's fields or
+        intents (its conditioning type), its intents and example sentences."""
+        from igprm.costs import ReadingCode
+        from igprm.model.resolve import resolve_model
+
+        out = []
+        for name in self.models:
+            model, _ = resolve_model(name)
+            fields = isinstance(model.conditioning(), ReadingCode)
+            out.append({"name": name, "env": model.env, "intents": [] if fields else list(INTENTS.get(model.env, ())),
+                        "reads": "fields" if fields else "intents", "examples": examples(model.env)})
+        return out
 
     def model_for(self, query: "PlanQuery", entry: MapEntry) -> str:
         """The model a request names, else the one that suits its map."""

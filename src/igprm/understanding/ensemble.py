@@ -33,12 +33,17 @@ def _embedding(env: str) -> Callable[[str], Any]:
     return lambda text: reader.read([text])[0]
 
 
+#: env -> whether a reading leaves a field that env's intents need null (synthetic: no
+#: passage and no pace; indoor: no robot or no pace).
+_UNSAID = {
+    "synthetic": lambda r: r.passage is None and r.pace is None,
+    "indoor": lambda r: r.robot is None or r.pace is None,
+}
+
+
 def needs_fallback(reading: Reading, env: str) -> bool:
     """Whether ``reading`` leaves a field that ``env``'s intents need null."""
-    check_paper_env(env)
-    if env == "synthetic":
-        return reading.passage is None and reading.pace is None
-    return reading.robot is None or reading.pace is None
+    return _UNSAID[check_paper_env(env)](reading)
 
 
 def paper_intent(reading: Reading, env: str, fallback: Callable[[str], Any] | None = None
@@ -51,18 +56,32 @@ def paper_intent(reading: Reading, env: str, fallback: Callable[[str], Any] | No
         return intent, probs, "reading"
     other = (fallback or _embedding(env))(reading.text)
     other_probs = {k: round(float(v), 4) for k, v in dict(other.probabilities).items()}
-    if env == "synthetic":
-        return str(other.intent), other_probs, "embedding"
-    said = INTENT_READINGS[env][str(other.intent)]
+    return _MIXERS[env](reading, env, str(other.intent), other_probs)
+
+
+def _readout_decides(reading: Reading, env: str, intent: str, probs: dict[str, float]
+                     ) -> tuple[str, dict[str, float], str]:
+    """synthetic: nothing said, so the embedding readout's intent."""
+    return intent, probs, "embedding"
+
+
+def _fill_unsaid(reading: Reading, env: str, intent: str, probs: dict[str, float]
+                 ) -> tuple[str, dict[str, float], str]:
+    """indoor: robot and pace from the reading where said, each unsaid one from the readout."""
+    said = INTENT_READINGS[env][intent]
     robot = reading.robot or said["robot"]
     pace = reading.pace or said["pace"]
     chosen = next(k for k, v in INTENT_READINGS[env].items() if v == {"robot": robot, "pace": pace})
     mixed = {}
     for k, v in INTENT_READINGS[env].items():  # the embedding's belief over the null fields only
         ok = all(getattr(reading, f) in (None, v[f]) for f in ("robot", "pace"))
-        mixed[k] = other_probs.get(k, 0.0) if ok else 0.0
+        mixed[k] = probs.get(k, 0.0) if ok else 0.0
     total = sum(mixed.values())
     if total <= 0 or max(mixed, key=mixed.get) != chosen:
         mixed = {k: (1.0 if k == chosen else 0.0) for k in mixed}
         total = 1.0
     return chosen, {k: round(v / total, 4) for k, v in mixed.items()}, "embedding"
+
+
+#: env -> how the embedding readout completes a reading that leaves a needed field unsaid.
+_MIXERS = {"synthetic": _readout_decides, "indoor": _fill_unsaid}
