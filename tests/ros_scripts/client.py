@@ -312,6 +312,8 @@ def malformed(rng: np.random.Generator, i: int, client: Client) -> tuple[str, Ca
 def fuzz(client: Client, count: int) -> dict[str, Any]:
     rng = np.random.default_rng(26)
     client.wait_reading(lambda r: r["map"] is not None and r["refusal"] is None, timeout=90.0)
+    if not client.spin_until(lambda: "/map" in client.latest, 20.0):  # map_server's, before any fuzz map
+        raise SystemExit("no /map from map_server")
     for pub in (client.goal, client.initialpose, client.instruction, client.map):
         client.wait_subscribers(pub)
     client.say("stay out of the kitchen")
