@@ -170,7 +170,7 @@ def test_roadmap_commands_build_once_and_query_many(tmp_path, capsys, map_file, 
     fresh = build_map_roadmap(map_file, "keep to the middle", model=checkpoint, seed=7)
     for start, goal in QUERIES:
         code, out, _ = _run(capsys, "roadmap", "query", rm, f"--start={start[0]},{start[1]}",
-                            f"--goal={goal[0]},{goal[1]}", "--map", map_file)
+                            f"--goal={goal[0]},{goal[1]}", "--map", map_file, "--json")
         assert code == 0
         summary = json.loads(out.strip().splitlines()[-1])
         assert np.allclose(summary["path"]["world"], fresh.query(start, goal).path_world)
@@ -184,6 +184,8 @@ def test_roadmap_query_without_a_path_exits_3(tmp_path, capsys):
     rm = tmp_path / "rm.npz"
     assert _run(capsys, "roadmap", "build", "--map", closed, "--planner", "prm", "--out", rm)[0] == 0
     code, out, _ = _run(capsys, "roadmap", "query", rm, "--start=-0.5,7.5", "--goal", "6.5,2.5")
+    assert code == 3 and out.startswith("no path") and len(out.strip().splitlines()) == 1
+    code, out, _ = _run(capsys, "roadmap", "query", rm, "--start=-0.5,7.5", "--goal", "6.5,2.5", "--json")
     assert code == 3
     assert json.loads(out.strip().splitlines()[-1])["success"] is False
     code, _, err = _run(capsys, "roadmap", "build", "--map", closed, "--planner", "astar", "--cost", "x.npy",
