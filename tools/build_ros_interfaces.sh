@@ -14,6 +14,7 @@ pyinc=$("$py" -c 'import sysconfig; print(sysconfig.get_paths()["include"])')
 npinc=$("$py" -c 'import numpy; print(numpy.get_include())')
 export AMENT_PREFIX_PATH="$venv" CMAKE_PREFIX_PATH="$venv" PATH="$venv/bin:$PATH"
 rm -rf "$out"
+mkdir -p "$(dirname "$out")"
 cmake -S "$src" -B "$out/build" -DCMAKE_INSTALL_PREFIX="$PWD/$out/install" -DBUILD_TESTING=OFF \
   '-DCMAKE_INSTALL_RPATH=$ORIGIN;$ORIGIN/../../..' \
   -DPython3_EXECUTABLE="$py" -DIGPRM_WHEEL_PYTHON_PREFIX=/opt/python/cp311-cp311 \
