@@ -560,63 +560,19 @@ def route_graph(prepared: Any, *, regions: Any = None, stretch: float = DEFAULT_
     if isinstance(pairs, bool) or not isinstance(pairs, int) or pairs < 0:
         raise ParameterError(f"pairs must be an integer >= 0, got {pairs!r}")
     grid = prepared.loaded_grid
-    rs = prepared.resampling
-    res = float(prepared.working.resolution)
-    n = rm.n_nodes
-    px = rs.to_original(rm.points)
-    edges, weights = rm.edges, rm.weights * res
-    seg = rm.points[edges[:, 1]] - rm.points[edges[:, 0]]
-    length_px = np.hypot(seg[:, 0], seg[:, 1])
-    usable = weights > 0
+    px = prepared.resampling.to_original(rm.points)
+    edges, weights = rm.edges, rm.weights * float(prepared.working.resolution)
     notes: list[str] = []
-
-    places = prepared.places
-    alive = np.ones(n, dtype=bool)
-    avoided_edges = 0
-    avoid = places.avoid_mask() if places is not None else None
-    if avoid is not None:
-        h, w = avoid.shape
-        inside = avoid[np.clip(px[:, 1].astype(np.intp), 0, h - 1), np.clip(px[:, 0].astype(np.intp), 0, w - 1)]
-        alive &= ~inside
-        if places.mode != "impassable":  # impassable: the roadmap was built with them blocked
-            crossing = _edges_touching(avoid, px[edges[:, 0]], px[edges[:, 1]]) & alive[edges].all(axis=1)
-            avoided_edges = int(crossing.sum())
-            usable &= ~crossing
+    alive, usable, avoided_edges = _keep_out(prepared.places, px, edges)
+    usable &= weights > 0
+    protected, via_index = _via_nodes(prepared.places, px, edges, usable & alive[edges].all(axis=1), notes)
     usable &= alive[edges].all(axis=1)
 
-    protected = np.zeros(n, dtype=bool)
-    via_index: dict[str, int] = {}
-    for name, point in (places.via_points.items() if places is not None else ()):
-        mask = places.masks[name]
-        h, w = mask.shape
-        inside = mask[np.clip(px[:, 1].astype(np.intp), 0, h - 1), np.clip(px[:, 0].astype(np.intp), 0, w - 1)]
-        has_edge = np.zeros(n, dtype=bool)
-        has_edge[edges[usable].ravel()] = True
-        cand = np.flatnonzero(inside & alive & has_edge)
-        if not len(cand):
-            notes.append(f"the via place {name!r} holds no roadmap node with an edge; the graph has none inside it")
-            continue
-        best = int(cand[np.argmin(np.hypot(*(px[cand] - point).T))])
-        protected[best] = True
-        via_index[name] = best
-
-    idx = np.flatnonzero(usable)
-    keep = np.zeros(len(edges), dtype=bool)
-    keep[idx[cost_spanner(n, edges[idx], weights[idx], stretch)]] = True
-    if rm.policy == "igprm":  # a "prm" roadmap's weights are lengths: no dead end is costly
-        costly = (rm.weights / np.maximum(length_px, 1e-12) - rm.floor) >= dead_end_cost
-    else:
-        costly = np.zeros(len(edges), dtype=bool)
-    before = np.bincount(edges[keep].ravel(), minlength=n) > 0
-    spanned = np.flatnonzero(keep)
-    keep[spanned] = _prune_dead_ends(n, edges[spanned], costly[spanned], protected)
-    after = np.bincount(edges[keep].ravel(), minlength=n) > 0
-    dead_ends = int((before & ~after).sum())
-    used = after
-    isolated = int((alive & ~before).sum())
-
+    keep, dead_ends = _thin(rm, edges, weights, usable, protected, stretch, dead_end_cost)
+    used = np.bincount(edges[keep].ravel(), minlength=rm.n_nodes) > 0
+    spanned = np.bincount(edges[usable].ravel(), minlength=rm.n_nodes) > 0
     old = np.flatnonzero(used)
-    new_of = np.full(n, -1, dtype=np.intp)
+    new_of = np.full(rm.n_nodes, -1, dtype=np.intp)
     new_of[old] = np.arange(len(old))
     kept = edges[keep]
     m = len(old) + 2 * len(kept)
@@ -627,52 +583,118 @@ def route_graph(prepared: Any, *, regions: Any = None, stretch: float = DEFAULT_
                              "(--nodes) or allow a larger --stretch")
     s, e = new_of[kept[:, 0]], new_of[kept[:, 1]]
     cost = weights[keep]
+    node_class, edge_class = _classes(prepared, regions, grid, px[old], 0.5 * (px[kept[:, 0]] + px[kept[:, 1]]))
+    graph = RouteGraph(node_ids=np.arange(len(old), dtype=np.int64), xy=grid.pixel_to_world(px[old]),
+                       edge_ids=np.arange(len(old), m, dtype=np.int64),
+                       start=np.concatenate([s, e]).astype(np.intp), end=np.concatenate([e, s]).astype(np.intp),
+                       cost=np.concatenate([cost, cost]), overridable=np.zeros(2 * len(kept), dtype=bool),
+                       node_class=tuple(node_class), edge_class=tuple(edge_class + edge_class), frames=(FRAME,))
 
+    sparse = symmetric_graph(len(old), np.stack([s, e], 1), cost)
+    components, comp = connected_components(sparse, directed=False)
+    chosen = _sample_pairs(comp, pairs, np.random.default_rng(seed))
+    sample = _pair_costs(chosen, sparse, symmetric_graph(rm.n_nodes, edges[usable], weights[usable]), old)
+    ratios = np.array([p["cost"] / p["roadmap_cost"] for p in sample])
+    report = RouteGraphReport(
+        nodes=graph.n_nodes, edges=graph.n_edges, roadmap_nodes=rm.n_nodes, roadmap_edges=rm.n_edges, max_id=m - 1,
+        stretch=float(stretch), stretch_max=float(ratios.max()) if len(ratios) else None,
+        stretch_median=float(np.median(ratios)) if len(ratios) else None,
+        avoided_nodes=int((~alive).sum()), avoided_edges=avoided_edges, dead_ends=dead_ends,
+        isolated=int((alive & ~spanned).sum()), via_nodes={k: int(new_of[v]) for k, v in via_index.items()},
+        classes=graph.classes(), components=int(components), sample=sample,
+        instruction=getattr(prepared, "instruction", None),
+        reading=(getattr(prepared, "interpretation", None) or {}).get("reading"), notes=notes)
+    report.export_ms = (time.perf_counter() - t0) * 1e3
+    logger.info("%s (%.0f ms)", report.line(), report.export_ms)
+    return graph, report
+
+
+def _at(mask: np.ndarray, px: np.ndarray) -> np.ndarray:
+    """bool (N,): ``mask`` at the cells of original pixel points ``px`` (clipped onto it)."""
+    h, w = mask.shape
+    return mask[np.clip(px[:, 1].astype(np.intp), 0, h - 1), np.clip(px[:, 0].astype(np.intp), 0, w - 1)]
+
+
+def _keep_out(places: Any, px: np.ndarray, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+    """(bool (N,) nodes outside every avoided place, bool (E,) edges that touch none, the
+    number of edges dropped for touching one). With impassable places the roadmap was built
+    with their cells blocked, so only its nodes are checked."""
+    usable = np.ones(len(edges), dtype=bool)
+    avoid = places.avoid_mask() if places is not None else None
+    if avoid is None:
+        return np.ones(len(px), dtype=bool), usable, 0
+    alive = ~_at(avoid, px)
+    if places.mode == "impassable":
+        return alive, usable, 0
+    crossing = _edges_touching(avoid, px[edges[:, 0]], px[edges[:, 1]]) & alive[edges].all(axis=1)
+    return alive, ~crossing, int(crossing.sum())
+
+
+def _via_nodes(places: Any, px: np.ndarray, edges: np.ndarray, usable: np.ndarray,
+               notes: list[str]) -> tuple[np.ndarray, dict[str, int]]:
+    """(bool (N,) protected nodes, {via place: roadmap node}): per via place, the node inside
+    it with a usable edge nearest its via point (a note when there is none)."""
+    protected = np.zeros(len(px), dtype=bool)
+    chosen: dict[str, int] = {}
+    if places is None or not places.via_points:
+        return protected, chosen
+    has_edge = np.bincount(edges[usable].ravel(), minlength=len(px)) > 0
+    for name, point in places.via_points.items():
+        cand = np.flatnonzero(_at(places.masks[name], px) & has_edge)
+        if not len(cand):
+            notes.append(f"the via place {name!r} holds no roadmap node with an edge; the graph has none inside it")
+            continue
+        chosen[name] = int(cand[np.argmin(np.hypot(*(px[cand] - point).T))])
+        protected[chosen[name]] = True
+    return protected, chosen
+
+
+def _thin(rm: Any, edges: np.ndarray, weights: np.ndarray, usable: np.ndarray, protected: np.ndarray,
+          stretch: float, dead_end_cost: float) -> tuple[np.ndarray, int]:
+    """(bool (E,) edges kept, dead ends pruned): the cost spanner of the usable edges, then
+    the costly dead ends pruned (a "prm" roadmap's weights are lengths: none is costly)."""
+    idx = np.flatnonzero(usable)
+    keep = np.zeros(len(edges), dtype=bool)
+    keep[idx[cost_spanner(rm.n_nodes, edges[idx], weights[idx], stretch)]] = True
+    if rm.policy == "igprm":
+        seg = rm.points[edges[:, 1]] - rm.points[edges[:, 0]]
+        costly = (rm.weights / np.maximum(np.hypot(seg[:, 0], seg[:, 1]), 1e-12) - rm.floor) >= dead_end_cost
+    else:
+        costly = np.zeros(len(edges), dtype=bool)
+    before = np.bincount(edges[keep].ravel(), minlength=rm.n_nodes) > 0
+    spanned = np.flatnonzero(keep)
+    keep[spanned] = _prune_dead_ends(rm.n_nodes, edges[spanned], costly[spanned], protected)
+    after = np.bincount(edges[keep].ravel(), minlength=rm.n_nodes) > 0
+    return keep, int((before & ~after).sum())
+
+
+def _classes(prepared: Any, regions: Any, grid: Any, nodes_px: np.ndarray,
+             mids_px: np.ndarray) -> tuple[list[str | None], list[str | None]]:
+    """``metadata.class`` of the nodes and of the edges (by midpoint): the region holding
+    them, from ``regions``, else the prepared map's regions, else the sentence's places."""
+    places = prepared.places
     source = regions if regions is not None else getattr(prepared, "regions", None)
     if source is not None:
         masks = source.masks(grid)
     elif places is not None:
         masks = {k: v for k, v in places.masks.items() if k not in places.request.avoid}
     else:
-        masks = {}
+        return [None] * len(nodes_px), [None] * len(mids_px)
     label, names = _labels(grid, masks)
-    node_class = _lookup(label, names, px[old]) if names else [None] * len(old)
-    mid = 0.5 * (px[kept[:, 0]] + px[kept[:, 1]])
-    half_class = _lookup(label, names, mid) if names else [None] * len(kept)
+    return _lookup(label, names, nodes_px), _lookup(label, names, mids_px)
 
-    world = grid.pixel_to_world(px[old])
-    graph = RouteGraph(node_ids=np.arange(len(old), dtype=np.int64), xy=world,
-                       edge_ids=np.arange(len(old), m, dtype=np.int64),
-                       start=np.concatenate([s, e]).astype(np.intp), end=np.concatenate([e, s]).astype(np.intp),
-                       cost=np.concatenate([cost, cost]), overridable=np.zeros(2 * len(kept), dtype=bool),
-                       node_class=tuple(node_class), edge_class=tuple(half_class + half_class), frames=(FRAME,))
 
-    components, comp = connected_components(symmetric_graph(len(old), np.stack([s, e], 1), cost), directed=False)
-    sample: list[dict[str, Any]] = []
-    ratios = np.zeros(0)
-    chosen = _sample_pairs(comp, pairs, np.random.default_rng(seed))
-    if len(chosen):
-        dense = symmetric_graph(n, edges[usable], weights[usable])
-        sparse = symmetric_graph(len(old), np.stack([s, e], 1), cost)
-        uniq, row = np.unique(chosen[:, 0], return_inverse=True)
-        c_sparse = dijkstra(sparse, directed=True, indices=uniq)[row, chosen[:, 1]]
-        uniq_d, row_d = np.unique(old[chosen[:, 0]], return_inverse=True)
-        c_dense = dijkstra(dense, directed=True, indices=uniq_d)[row_d, old[chosen[:, 1]]]
-        ratios = c_sparse / c_dense
-        sample = [{"from": int(a), "to": int(b), "cost": float(c), "roadmap_cost": float(d)}
-                  for (a, b), c, d in zip(chosen.tolist(), c_sparse, c_dense)]
-    classes = graph.classes()
-    report = RouteGraphReport(
-        nodes=graph.n_nodes, edges=graph.n_edges, roadmap_nodes=n, roadmap_edges=rm.n_edges, max_id=m - 1,
-        stretch=float(stretch), stretch_max=float(ratios.max()) if len(ratios) else None,
-        stretch_median=float(np.median(ratios)) if len(ratios) else None,
-        avoided_nodes=int((~alive).sum()), avoided_edges=avoided_edges, dead_ends=dead_ends, isolated=isolated,
-        via_nodes={k: int(new_of[v]) for k, v in via_index.items()}, classes=classes, components=int(components),
-        sample=sample, instruction=getattr(prepared, "instruction", None),
-        reading=(getattr(prepared, "interpretation", None) or {}).get("reading"), notes=notes)
-    report.export_ms = (time.perf_counter() - t0) * 1e3
-    logger.info("%s (%.0f ms)", report.line(), report.export_ms)
-    return graph, report
+def _pair_costs(chosen: np.ndarray, sparse: csr_matrix, dense: csr_matrix, old: np.ndarray) -> list[dict[str, Any]]:
+    """[{"from", "to", "cost", "roadmap_cost"}]: per sampled pair of graph node ids, its
+    cheapest cost on the graph and on the roadmap between the same nodes (metres)."""
+    if not len(chosen):
+        return []
+    uniq, row = np.unique(chosen[:, 0], return_inverse=True)
+    on_graph = dijkstra(sparse, directed=True, indices=uniq)[row, chosen[:, 1]]
+    uniq, row = np.unique(old[chosen[:, 0]], return_inverse=True)
+    on_roadmap = dijkstra(dense, directed=True, indices=uniq)[row, old[chosen[:, 1]]]
+    return [{"from": int(a), "to": int(b), "cost": float(c), "roadmap_cost": float(d)}
+            for (a, b), c, d in zip(chosen.tolist(), on_graph, on_roadmap)]
 
 
 def export_route_graph(prepared: Any, path: PathLike, **kwargs: Any) -> RouteGraphReport:
