@@ -247,8 +247,10 @@ def route_graph_from_geojson(doc: Any, where: str = "route graph") -> RouteGraph
         ident = _uint_id(props["id"], "id", at)
         role = "node" if kind == "Point" else "edge"
         if ident in seen:
-            raise RouteGraphError(f"{at}: id {ident} is used twice (a {seen[ident]} and a {role}); ids must be "
-                                  "unique across nodes and edges")
+            both = "two edges" if seen[ident] == role == "edge" else "two nodes" if seen[ident] == role \
+                else "a node and an edge"
+            raise RouteGraphError(f"{at}: id {ident} is used twice ({both}); ids must be unique across nodes "
+                                  "and edges")
         seen[ident] = role
         cls = _metadata_class(props, f"{at} ({role} {ident})")
         if kind == "Point":
