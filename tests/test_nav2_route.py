@@ -152,6 +152,24 @@ def test_loaded_graph_dijkstra_equals_the_exporters_and_stays_within_the_stretch
     assert check_route_graph(path).pairs == len(sample)
 
 
+def test_every_pair_of_the_exported_graph_stays_within_the_stretch(prepared, exported):
+    """All pairs, not only the sampled ones: graph nodes are roadmap nodes (matched by
+    position), and each pair's graph cost is within 1.05 of its roadmap cost."""
+    path, report, _ = exported
+    graph = load_route_graph(path)
+    rm = prepared.roadmap
+    world = prepared.loaded_grid.pixel_to_world(prepared.resampling.to_original(rm.points))
+    index = {tuple(np.round(p, 4)): i for i, p in enumerate(world)}
+    old = np.array([index[tuple(np.round(p, 4))] for p in graph.xy])
+    on_graph = dijkstra(graph.matrix(), directed=True)
+    res = prepared.working.resolution
+    on_roadmap = dijkstra(symmetric_graph(rm.n_nodes, rm.edges, rm.weights * res), directed=True)[np.ix_(old, old)]
+    joined = np.isfinite(on_graph) & (on_roadmap > 0)
+    assert np.isfinite(on_graph).sum() > 0.9 * on_graph.size
+    ratio = on_graph[joined] / on_roadmap[joined]
+    assert ratio.min() >= 1 - 1e-9 and ratio.max() <= report.stretch + 1e-9
+
+
 def test_report_line_and_id_limit(prepared, monkeypatch):
     _, report = route_graph(prepared)
     assert "stretch <= 1.05" in report.line() and f"{report.nodes:,} nodes" in report.line()
