@@ -510,7 +510,7 @@ def test_roadmap_that_misses_a_connection_falls_back_to_grid_astar():
     r = plan_on_map(occ, (2.5, 2.5), (2.5, 37.5), planner="prm", nodes=2, k=1)
     assert r.success, r.message
     assert r.plan.planner == "astar" and r.summary()["grid_fallback"]
-    assert "by grid A* on the working map (the 2-node roadmap did not join them)" in r.message
+    assert "joined along the working grid (the 2-node roadmap did not join them)" in r.message
     assert path_free(occ, r.path_pixels)
     dense = plan_on_map(occ, (2.5, 2.5), (2.5, 37.5), planner="prm", nodes=800)
     assert dense.success and dense.plan.planner == "prm" and not dense.summary()["grid_fallback"]

@@ -5,8 +5,8 @@ Per query: check start and goal on the original map (errors name the nearest fre
 the caller's coordinates); join each to the working map (the point itself when its working
 cell is free, else the shortest 8-connected grid path on the original map to the nearest
 original cell whose working cell is free, searched in a growing window); plan on the
-working map (when the roadmap leaves two points of one free region unconnected, grid A* on
-the working map answers instead); scale the path back; check every segment exactly on the
+working map (when the roadmap leaves two points of one free region unconnected, a grid
+search on the working map answers instead); scale the path back; check every segment exactly on the
 original occupancy and re-plan any colliding piece with grid A* on the original map.
 """
 
@@ -25,11 +25,11 @@ from igprm.costmap import check_cost_map
 from igprm.dropin.inputs import map_point
 from igprm.dropin.places import PlaceLayout, check_not_inside, order_via, penalised, summary
 from igprm.dropin.result import MapPlanResult
-from igprm.errors import ParameterError, PointError
+from igprm.errors import ParameterError
 from igprm.grid import Grid
 from igprm.planning.api import PLANNERS
-from igprm.planning.astar import astar
-from igprm.planning.collision import CollisionMaps, check_point, segments_free_fast
+from igprm.planning.astar import astar, window_search
+from igprm.planning.collision import CollisionMaps, point_free, segments_free_fast
 from igprm.planning.edgecost import DEFAULT_FLOOR, edge_weights
 from igprm.planning.gridgraph import dedupe_path, exact_maps, grid_join, repair_segment
 from igprm.planning.result import PlanResult
@@ -40,6 +40,9 @@ logger = logging.getLogger(__name__)
 
 #: Largest half-width (in working pixels) of the window searched to join an end point.
 MAX_JOIN_RADIUS = 64
+#: First half-width (working px) of the window in which an end point that the roadmap leaves
+#: unconnected joins it along the grid (:meth:`MapRoadmap._grid_joined`; doubled as needed).
+JOIN_WINDOW = 32
 
 
 @dataclass(eq=False, kw_only=True)
@@ -209,7 +212,7 @@ class MapRoadmap:
             cost = float(edge_weights(path[:-1], path[1:], cost_orig, floor=DEFAULT_FLOOR).sum()) * self.grid.resolution
         msg = f"path found: {len(path)} points, {length:.2f} m"
         if self.roadmap is not None and plan.planner == "astar":
-            msg += f", by grid A* on the working map (the {self.roadmap.n_nodes}-node roadmap did not join them)"
+            msg += f", joined along the working grid (the {self.roadmap.n_nodes}-node roadmap did not join them)"
         if repaired:
             msg += f", {repaired} segment(s) re-planned on the original map"
         return MapPlanResult(True, msg, world, path, length, cost, s, g, coords, plan, self, repaired,
@@ -297,11 +300,8 @@ class MapRoadmap:
     def _join(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
         """(anchor working point, original-pixel polyline from ``p`` to the anchor), or None."""
         w = self.resampling.to_working(p)
-        try:
-            check_point(self.working.occupancy, w, "point")
+        if point_free(self.working.occupancy, w):
             return w, p[None].copy()
-        except PointError:
-            pass
         down = self.resampling.down
         radius = 4 * down + 2
         while True:
@@ -318,7 +318,9 @@ class MapRoadmap:
 
     def _plan_working(self, a: np.ndarray, b: np.ndarray) -> PlanResult:
         """Roadmap query on the working map; when the roadmap leaves two points of one free
-        region unconnected, grid A* on the working map (same cost rule) answers instead."""
+        region unconnected, a grid search on the working map (grid A*'s graph and cost rule,
+        :func:`~igprm.planning.astar.window_search`: the start-goal box widened until they
+        connect) answers instead; points of two free regions fail at once."""
         if self.roadmap is None:
             return astar(self.working.occupancy, self.cost, a, b)
         plan = self.roadmap.query(a, b)
@@ -333,8 +335,66 @@ class MapRoadmap:
                               f"({self.working.resolution:g} m/px; passages narrower than a working pixel "
                               "are closed, a smaller scale keeps more of them)", plan.nodes, plan.edges)
         policy = "igprm" if self.planner == "igprm" else "prm"
-        logger.info("the roadmap left start and goal unconnected; grid A* on the working map")
-        return astar(self.working.occupancy, self.cost if policy == "igprm" else None, a, b, policy=policy)
+        logger.info("the roadmap left start and goal unconnected; joining them along the working grid")
+        joined = self._grid_joined(a, b, self.cost if policy == "igprm" else None)
+        if joined is not None:
+            return joined
+        return window_search(self.working.occupancy, self.cost if policy == "igprm" else None, a, b, policy=policy)
+
+    def _grid_joined(self, a: np.ndarray, b: np.ndarray, cost: np.ndarray | None) -> PlanResult | None:
+        """Start and goal that the roadmap leaves unconnected, joined along the working grid:
+        for each end in turn, the least-cost grid path (grid A*'s graph and cost rule) in a
+        window around it to a roadmap node that the other end reaches, chosen by the
+        roadmap cost from the other end plus the grid cost; the cheaper of the two. The
+        window (half-width :data:`JOIN_WINDOW` working px) doubles until one is found (at
+        last the whole map); None when none is."""
+        from scipy.sparse.csgraph import dijkstra
+
+        from igprm.planning.astar import window_graph
+
+        rm = self.roadmap
+        assert rm is not None
+        occ = self.working.occupancy
+        h, w = occ.shape
+        base = float(cost.min()) if cost is not None else 0.0
+        nr, nc = rm.points[:, 1].astype(np.intp), rm.points[:, 0].astype(np.intp)
+        reached = [rm.reach(a), rm.reach(b)]
+        radius = JOIN_WINDOW
+        while True:
+            best = None
+            for (far, near), (dist_far, path_far) in zip(((a, b), (b, a)), reached):
+                r, c = int(near[1]), int(near[0])
+                win = (max(0, r - radius), min(h, r + radius + 1), max(0, c - radius), min(w, c + radius + 1))
+                ww = win[3] - win[2]
+                idx = np.flatnonzero((nr >= win[0]) & (nr < win[1]) & (nc >= win[2]) & (nc < win[3])
+                                     & np.isfinite(dist_far))
+                if len(idx) == 0:
+                    continue
+                src = (r - win[0]) * ww + c - win[2]
+                d, pred = dijkstra(window_graph(occ, cost, base, rm.floor, win), directed=False, indices=src,
+                                   return_predecessors=True)
+                local = (nr[idx] - win[0]) * ww + nc[idx] - win[2]
+                total = dist_far[idx] + d[local]
+                k = int(np.argmin(total))
+                if np.isfinite(total[k]) and (best is None or total[k] < best[0]):
+                    chain = [int(local[k])]
+                    while chain[-1] != src:
+                        chain.append(int(pred[chain[-1]]))
+                    rows, cols = np.divmod(np.asarray(chain), ww)
+                    grid = np.stack([cols + win[2] + 0.5, rows + win[0] + 0.5], axis=1)
+                    path = dedupe_path(np.concatenate([path_far(int(idx[k])), grid, near[None]]))
+                    ok, wt = rm._check_and_weigh(path[:-1], path[1:])
+                    if ok.all():
+                        best = (float(total[k]), path if far is a else path[::-1].copy(), float(wt.sum()))
+            if best is not None:
+                path = best[1]
+                seg = np.diff(path, axis=0)
+                length = float(np.hypot(seg[:, 0], seg[:, 1]).sum())
+                return PlanResult(True, path, length, best[2], "astar", rm.n_nodes, rm.n_edges, {},
+                                  f"path found: roadmap and working grid, length {length:.1f} px")
+            if radius >= max(h, w):
+                return None
+            radius *= 2
 
     def _verify(self, path: np.ndarray) -> tuple[np.ndarray | None, int]:
         """Check each segment on the original map; re-plan colliding ones with grid A*."""
@@ -359,3 +419,4 @@ class MapRoadmap:
             return None, repaired
         logger.info("re-planned %d segment(s) on the original map", repaired)
         return fixed, repaired
+

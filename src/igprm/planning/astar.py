@@ -66,8 +66,16 @@ def astar(occupancy: np.ndarray | Grid, cost: np.ndarray | None, start: Any, goa
         expanded = 1
     else:
         cells, expanded = _search(occ, cost_map, src, dst, floor)
+    return _result(occ, cost_map, s, g, src, dst, cells, expanded, floor, t0)
+
+
+def _result(occ: np.ndarray, cost_map: np.ndarray | None, s: np.ndarray, g: np.ndarray, src: int, dst: int,
+            cells: list[int] | np.ndarray, expanded: int, floor: float, t0: float) -> PlanResult:
+    """The :class:`PlanResult` of a cell chain ``cells`` (flat indices from ``src`` to
+    ``dst``, empty: not connected) between the exact points ``s`` and ``g``."""
+    w = occ.shape[1]
     timings = {"query_ms": (time.perf_counter() - t0) * 1e3}
-    if not cells:
+    if len(cells) == 0:
         rs, cs = divmod(src, w)
         rg, cg = divmod(dst, w)
         return PlanResult.failure(
@@ -85,6 +93,85 @@ def astar(occupancy: np.ndarray | Grid, cost: np.ndarray | None, start: Any, goa
     timings = {"query_ms": (time.perf_counter() - t0) * 1e3}
     return PlanResult(True, path, length, float(weights.sum()), "astar", expanded, 0, timings,
                       f"path found: {len(cells)} cells, length {length:.1f} px")
+
+
+def window_graph(occ: np.ndarray, cost_map: np.ndarray | None, base: float, floor: float,
+                 window: tuple[int, int, int, int]) -> Any:
+    """The scipy CSR graph of :func:`astar`'s moves between the free cells of the window
+    ``(r0, r1, c0, c1)`` of ``occ`` (nodes: flat window indices ``row * (c1 - c0) + col``,
+    each move once, for an undirected search), weighted by its cost rule with the map's
+    lowest cost ``base`` (lengths without a cost map)."""
+    from scipy.sparse import csr_matrix
+
+    from igprm.planning.gridgraph import grid_edges
+
+    r0, r1, c0, c1 = window
+    free = ~occ[r0:r1, c0:c1]
+    ww = c1 - c0
+    u, v, length = grid_edges(free)
+    if cost_map is None:
+        wt = length
+    else:
+        excess = cost_map[r0:r1, c0:c1].astype(np.float64).ravel() - base
+        diagonal = length > 1.0
+        wt = (floor + base) * length + (excess[u] + excess[v]) * np.where(
+            diagonal, max(_SQRT2 / 2, DEFAULT_STEP), max(0.5, DEFAULT_STEP))
+        anti = np.flatnonzero(diagonal & (v - u == ww - 1))   # down-left: the corner cell right of u
+        wt[anti] += excess[u[anti] + ww] * DEFAULT_STEP
+    return csr_matrix((wt, (u, v)), shape=(free.size, free.size))
+
+
+#: Margins (px) around the start-goal box that :func:`window_search` tries before the whole map.
+WINDOW_MARGINS = (16, 64)
+
+
+def window_search(occupancy: np.ndarray | Grid, cost: np.ndarray | None, start: Any, goal: Any, *,
+                  floor: float = DEFAULT_FLOOR, policy: str = "igprm",
+                  margins: tuple[int, ...] = WINDOW_MARGINS) -> PlanResult:
+    """A least-cost grid path under :func:`astar`'s graph and cost rule, found by scipy's
+    Dijkstra (compiled) on the window of the start-goal bounding box widened by each of
+    ``margins`` px in turn, and at last on the whole map: the first window in which start
+    and goal connect answers. On the whole map the path is a least-cost one, as
+    :func:`astar`'s (ties may pick another path of the same cost); in a window it is the
+    least-cost path that stays in that window. Its cost is never more than a few
+    Dijkstra passes over the window's cells, where the pure-Python :func:`astar` expands
+    cell by cell (seconds on a large map when its heuristic is weak). ``PlanResult.nodes``
+    counts the cells searched."""
+    from scipy.sparse.csgraph import dijkstra
+
+    t0 = time.perf_counter()
+    occ = as_occupancy(occupancy)
+    policy = check_policy(policy)
+    floor, _ = check_floor_step(floor, 1.0)
+    cost_map = policy_cost_map(policy, cost, occ.shape)
+    s = check_point(occ, start, "start")
+    g = check_point(occ, goal, "goal")
+    h, w = occ.shape
+    src = int(s[1]) * w + int(s[0])
+    dst = int(g[1]) * w + int(g[0])
+    if src == dst:
+        return _result(occ, cost_map, s, g, src, dst, [src], 1, floor, t0)
+    base = float(cost_map.min()) if cost_map is not None else 0.0
+    lo_r, hi_r = sorted((int(s[1]), int(g[1])))
+    lo_c, hi_c = sorted((int(s[0]), int(g[0])))
+    searched = 0
+    for m in (*margins, max(h, w)):
+        r0, r1, c0, c1 = max(0, lo_r - m), min(h, hi_r + m + 1), max(0, lo_c - m), min(w, hi_c + m + 1)
+        graph = window_graph(occ, cost_map, base, floor, (r0, r1, c0, c1))
+        n, ww = graph.shape[0], c1 - c0
+        a = (int(s[1]) - r0) * ww + int(s[0]) - c0
+        b = (int(g[1]) - r0) * ww + int(g[0]) - c0
+        dist, pred = dijkstra(graph, directed=False, indices=a, return_predecessors=True)
+        searched += n
+        if np.isfinite(dist[b]):
+            chain = [b]
+            while chain[-1] != a:
+                chain.append(int(pred[chain[-1]]))
+            rows, cols = np.divmod(np.asarray(chain[::-1]), ww)
+            return _result(occ, cost_map, s, g, src, dst, (rows + r0) * w + cols + c0, searched, floor, t0)
+        if r0 == 0 and c0 == 0 and r1 == h and c1 == w:
+            break
+    return _result(occ, cost_map, s, g, src, dst, [], searched, floor, t0)
 
 
 def _move_costs(cost: np.ndarray, floor: float, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:

@@ -97,6 +97,14 @@ def check_point(occupancy: np.ndarray, point: Any, name: str = "point") -> np.nd
     raise PointError(f"{problem}; nearest free point: ({nx:g}, {ny:g})")
 
 
+def point_free(occupancy: np.ndarray, point: Any) -> bool:
+    """Whether ``point`` (x, y), finite, passes :func:`check_point` on ``occupancy``, without
+    the nearest-free-point search its error message needs (a distance transform of the map)."""
+    h, w = occupancy.shape
+    x, y = float(point[0]), float(point[1])
+    return bool(0 <= x < w and 0 <= y < h and not occupancy[int(y), int(x)] and not _point_touches(occupancy, x, y))
+
+
 def _point_touches(occupancy: np.ndarray, x: float, y: float) -> bool:
     """Whether the point (x, y), on the map, lies in a closed obstacle square."""
     h, w = occupancy.shape

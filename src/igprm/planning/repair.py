@@ -53,6 +53,8 @@ REPAIR_RULE = "cheap-region-bridges-safe-drops-grid-join"
 REPAIR_LEVEL = 0.5
 #: The most chain points one waypoint looks ahead when shortening a bridge.
 _LOOKAHEAD = 96
+#: First half-width (px) of the window in which a query point joins along the grid (doubled).
+_JOIN_RADIUS = 16
 #: The chain offsets a waypoint tries (a geometric ladder up to the look-ahead, and the end).
 _AHEAD = np.array([1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96])
 
@@ -269,18 +271,38 @@ def _join_at(point: np.ndarray, cell: int, cells: np.ndarray, points: np.ndarray
     """:func:`join_by_grid` within one level's region (None: the free space)."""
     h, w = occupancy.shape
     mask = ~occupancy if level is None or cost is None else ~occupancy & (cost < level)
-    labels, _ = ndimage.label(mask)
-    region = labels == labels.ravel()[cell]
-    candidates = np.flatnonzero(region.ravel()[cells])
-    if len(candidates) == 0:
-        return None
-    gu, gv, gw = grid_edges(region)
-    graph = csr_matrix((gw, (gu, gv)), shape=(h * w, h * w))
-    dist, pred = dijkstra(graph, directed=False, indices=cell, return_predecessors=True)
-    node = int(candidates[np.argmin(dist[cells[candidates]])])
-    chain_cells = np.asarray(_chain(pred, int(cells[node]))[::-1])
-    rows, cols = np.divmod(chain_cells, w)
-    chain = np.stack([cols + 0.5, rows + 0.5], axis=1)
+    r, c = divmod(cell, w)
+    nr, nc = np.divmod(cells, w)
+    radius = _JOIN_RADIUS
+    # Dijkstra from the point's cell in a window of half-width `radius`, doubled until the
+    # nearest node it reaches is nearer than the window's edge (a path that leaves the
+    # window is at least radius + 1 long) or the region reached lies inside the window
+    # (the whole map is one): that node (lowest index among equals) is the one a search of
+    # the whole region finds.
+    while True:
+        r0, r1, c0, c1 = max(0, r - radius), min(h, r + radius + 1), max(0, c - radius), min(w, c + radius + 1)
+        win = mask[r0:r1, c0:c1]
+        ww = c1 - c0
+        inside = np.flatnonzero((nr >= r0) & (nr < r1) & (nc >= c0) & (nc < c1))
+        local = (nr[inside] - r0) * ww + nc[inside] - c0
+        inside, local = inside[win.ravel()[local]], local[win.ravel()[local]]
+        gu, gv, gw = grid_edges(win)
+        graph = csr_matrix((gw, (gu, gv)), shape=(win.size, win.size))
+        dist, pred = dijkstra(graph, directed=False, indices=(r - r0) * ww + c - c0, return_predecessors=True)
+        reach = np.isfinite(dist.reshape(win.shape))
+        closed = not ((r0 > 0 and reach[0].any()) or (r1 < h and reach[-1].any())
+                      or (c0 > 0 and reach[:, 0].any()) or (c1 < w and reach[:, -1].any()))
+        if len(inside):
+            at = int(np.argmin(dist[local]))
+            if np.isfinite(dist[local[at]]) and (closed or dist[local[at]] < radius + 1):
+                break
+        if closed:
+            return None          # the point's region lies inside the window and holds no node
+        radius *= 2
+    node = int(inside[at])
+    chain_local = np.asarray(_chain(pred, int(local[at]))[::-1])
+    rows, cols = np.divmod(chain_local, ww)
+    chain = np.stack([cols + c0 + 0.5, rows + r0 + 0.5], axis=1)
     chain = np.concatenate([np.asarray(point, dtype=np.float64)[None], chain, points[node][None]])
     found = _shorten([chain], check, level)[0]
     if found is None:

@@ -235,6 +235,36 @@ class Roadmap:
                           f"path found through {len(path) - 2} roadmap nodes, length {length:.1f} px")
 
 
+    def reach(self, point: Any) -> tuple[np.ndarray, Any]:
+        """From ``point`` (a checked pixel point), joined as :meth:`query` joins a start: the
+        float64 (N,) least costs to every node (inf where not reached) and ``path_to(i)``,
+        the float64 (K, 2) path from ``point`` to node ``i`` (a reached one)."""
+        p = check_point(self.occupancy, point, "point")
+        tree, _, graph = self._cached()
+        n = self.n_nodes
+        ns = _point_neighbours(tree, p[None], n, self.k, self.radius)[0]
+        ok, ws = self._check_and_weigh(np.repeat(p[None], len(ns), 0), self.points[ns])
+        ns, ws = ns[ok], ws[ok]
+        pre = None
+        if self.repair and len(ns) == 0:
+            pre = self._grid_join(p)
+            if pre is not None:
+                ns, ws = np.array([pre.node], dtype=np.intp), np.array([pre.weight])
+        aug = csr_matrix((np.concatenate([graph.data, np.maximum(ws, _MIN_WEIGHT)]),
+                          np.concatenate([graph.indices, ns]),
+                          np.concatenate([graph.indptr, [graph.indptr[-1] + len(ns)]])), shape=(n + 1, n + 1))
+        dist, pred = dijkstra(aug, directed=True, indices=n, return_predecessors=True)
+
+        def path_to(i: int) -> np.ndarray:
+            order = [int(i)]
+            while order[-1] != n:
+                order.append(int(pred[order[-1]]))
+            return np.concatenate([p[None], np.zeros((0, 2)) if pre is None else pre.inner,
+                                   self.points[order[-2::-1]]])
+
+        return dist[:n], path_to
+
+
 def _tree(points: np.ndarray) -> cKDTree:
     """The k-d tree over roadmap nodes (leaf size 32 measured fastest for these queries)."""
     return cKDTree(points, leafsize=32)
