@@ -10,7 +10,8 @@ from hypothesis import strategies as st
 from igprm.errors import ParameterError, PointError
 from igprm.planning.edgecost import edge_weights
 from igprm.planning.roadmap import build_roadmap
-from igprm.planning.smoothing import SMOOTH_SLACK, PathRefiner, refine_path, shortcut_path
+from igprm.planning.smoothing import (_LADDER, SHORTCUT_PASSES, SMOOTH_SLACK, PathRefiner, refine_path,
+                                      shortcut_path)
 from test_planning_reference import fine_path_free, grid_strategy, ref_segment_free
 
 
@@ -66,9 +67,66 @@ def test_smoothing_keeps_the_path_free_and_within_its_slack(case, clearance):
     np.testing.assert_array_equal(out[0], path[0])
     np.testing.assert_array_equal(out[-1], path[-1])
     _assert_free(occ, out)
-    # Each move may cost at most SMOOTH_SLACK more than what it replaced; a path's moves
-    # (2 push parities, the bends, 2 x 2 rounding parities) compound to (1 + slack) ** 7.
+    # Each move may cost at most SMOOTH_SLACK more than what it replaced, and all of them
+    # together no more than the shortcuts saved: never costlier than the input.
     assert _cost(out, cost) <= _cost(short, cost) * (1 + SMOOTH_SLACK) ** 7 + 1e-9
+    assert _cost(out, cost) <= _cost(path, cost) * (1 + 1e-12) + 1e-12
+    np.testing.assert_array_equal(out, PathRefiner(occ, cost).refine(path, smooth=True, clearance=clearance))
+
+
+def reference_shortcut(path, occ, cost):
+    """PathRefiner.shortcut's greedy written plainly, one candidate at a time: per pass, from
+    each waypoint the farthest target of the ladder whose segment is free by the exact
+    rational test and weighs (edge_weights) no more than the waypoints it replaces, then the
+    chain of those targets from the start; passes until nothing changes."""
+    pts = np.asarray(path, dtype=float)
+    for _ in range(SHORTCUT_PASSES):
+        n = len(pts)
+        if n <= 2:
+            break
+        cum = np.concatenate([[0.0], np.cumsum(edge_weights(pts[:-1], pts[1:], cost))])
+        best = list(range(1, n)) + [n - 1]
+        for i in range(n - 2):
+            for off in _LADDER:
+                j = i + int(off)
+                if j < n and j > best[i] and ref_segment_free(occ, pts[i], pts[j]) \
+                        and edge_weights(pts[i:i + 1], pts[j:j + 1], cost)[0] <= cum[j] - cum[i]:
+                    best[i] = j
+        chain = [0]
+        while chain[-1] < n - 1:
+            chain.append(best[chain[-1]])
+        if len(chain) == n:
+            break
+        pts = pts[chain]
+    return pts
+
+
+@settings(max_examples=60, deadline=None)
+@given(planned())
+def test_shortcut_equals_the_plain_reference(case):
+    """The vectorised pass (cheap rejects by samples and a cost bound, farthest candidates
+    first) finds exactly the targets of testing every candidate one by one."""
+    occ, cost, path = case
+    np.testing.assert_allclose(shortcut_path(path, occ, cost), reference_shortcut(path, occ, cost), rtol=0, atol=0)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 10_000))
+def test_shortcut_equals_the_reference_on_long_zigzags(seed):
+    """Long paths (every offset of the ladder, many cheap rejects) on a map with walls and a
+    smooth cost."""
+    rng = np.random.default_rng(seed)
+    occ = np.zeros((48, 64), dtype=bool)
+    occ[rng.integers(0, 48, 6), :] = rng.random((6, 64)) < 0.7
+    yy, xx = np.mgrid[0:48, 0:64]
+    cost = (0.5 + 0.5 * np.sin(xx / rng.uniform(3, 9)) * np.cos(yy / rng.uniform(3, 9))).astype(np.float32)
+    rm = build_roadmap(occ, cost, nodes=300, seed=seed, k=10)
+    free = np.argwhere(~occ)
+    a, b = free[rng.choice(len(free), 2, replace=False)]
+    result = rm.query((a[1] + 0.5, a[0] + 0.5), (b[1] + 0.5, b[0] + 0.5))
+    assume(result.success and len(result.path) > 6)
+    path = result.path
+    np.testing.assert_allclose(shortcut_path(path, occ, cost), reference_shortcut(path, occ, cost), rtol=0, atol=0)
 
 
 def test_shortcut_straightens_a_zigzag_in_open_space():
@@ -102,7 +160,9 @@ def test_shortcut_refuses_a_cheaper_length_through_costly_cells():
 def test_smoothing_moves_a_waypoint_off_a_wall_corner():
     occ = np.zeros((30, 30), dtype=bool)
     occ[0:20, 14:16] = True
-    path = np.array([[5.5, 5.5], [13.9, 20.1], [16.1, 20.1], [25.5, 5.5]])   # hugs the wall's end
+    # Hugs the wall's end, after a detour the shortcut removes: the smoothing may spend what
+    # that saved (never more, so that the refined path costs no more than the input).
+    path = np.array([[5.5, 5.5], [2.5, 14.5], [13.9, 20.1], [16.1, 20.1], [25.5, 5.5]])
     refiner = PathRefiner(occ)
     _assert_free(occ, path)
     out = refiner.refine(path, smooth=True, clearance=2.0)

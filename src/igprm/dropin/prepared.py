@@ -30,7 +30,7 @@ from igprm.grid import Grid
 from igprm.planning.api import PLANNERS
 from igprm.planning.astar import astar, window_search
 from igprm.planning.collision import CollisionMaps, point_free, segments_free_fast
-from igprm.planning.edgecost import DEFAULT_FLOOR, edge_weights
+from igprm.planning.edgecost import DEFAULT_FLOOR, edge_cost
 from igprm.planning.gridgraph import dedupe_path, exact_maps, grid_join, repair_segment
 from igprm.planning.result import PlanResult
 from igprm.planning.roadmap import Roadmap
@@ -102,6 +102,7 @@ class MapRoadmap:
     _refiner: Any = field(default=None, init=False, repr=False)
     _labels: np.ndarray | None = field(default=None, init=False, repr=False)
     _orig_cost: np.ndarray | None = field(default=None, init=False, repr=False)
+    _orig_edge: Any = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.planner not in PLANNERS:
@@ -209,7 +210,9 @@ class MapRoadmap:
         if cost_orig is None:
             cost = length
         else:
-            cost = float(edge_weights(path[:-1], path[1:], cost_orig, floor=DEFAULT_FLOOR).sum()) * self.grid.resolution
+            if self._orig_edge is None:    # edge_weights' rule, prepared once per map
+                self._orig_edge = edge_cost(cost_orig, floor=DEFAULT_FLOOR, quick=False)
+            cost = float(self._orig_edge.weights(path[:-1], path[1:]).sum()) * self.grid.resolution
         msg = f"path found: {len(path)} points, {length:.2f} m"
         if self.roadmap is not None and plan.planner == "astar":
             msg += f", joined along the working grid (the {self.roadmap.n_nodes}-node roadmap did not join them)"

@@ -23,10 +23,12 @@ and refines paths on it; :func:`refine_path` is the one-call form.
      ``P`` between ``A`` and ``B`` becomes ``P + (A - P) / 4`` and ``P + (B - P) / 4``).
 
   A move (a push or one corner cut) is kept only when the new segments are collision-free,
-  pass no cell costlier than the costliest cell of the segments they replace, and weigh at
-  most ``1 + SMOOTH_SLACK`` times as much; otherwise that waypoint stays as it was. So a
-  smoothed path is free, enters no costlier cells than the shortcut path did there, and its
-  cost exceeds the shortcut path's by at most :data:`SMOOTH_SLACK` (5 %).
+  pass no cell costlier than the costliest cell of the segments they replace, weigh at
+  most ``1 + SMOOTH_SLACK`` times as much, and the rise fits in what the shortcuts saved
+  (moves that lower the cost add to that room); otherwise that waypoint stays as it was.
+  So a smoothed path is free, enters no costlier cells than the shortcut path did there,
+  and never costs more than the input path (checked once more at the end: where the sums'
+  rounding would break that, the shortcut path is returned).
 
 Points are (x, y) pixel coordinates of the map the refiner was built on. Off for the
 paper's reproduction tables (which keep raw roadmap paths); measured in docs/planning.md.
@@ -52,6 +54,10 @@ SHORTCUT_PASSES = 4
 #: The shortcuts a pass tries from waypoint ``i``: to ``i + offset`` for these offsets (all
 #: of them up to 8 waypoints ahead, then a geometric ladder), in one vectorised call.
 _LADDER = np.array([2, 3, 4, 5, 6, 7, 8, 10, 12, 16, 20, 24, 32, 48, 64, 96, 128, 192, 256])
+#: Largest spacing (px) of the points sampled along a shortcut candidate before its exact
+#: test: at most 1 px from a sample to the part of the segment it stands for, so within
+#: one cell of the sample's cell (the 3 x 3 cells of its cost bound).
+_SPACING = 2.0
 #: Default clearance (px) the smoothing keeps from obstacle squares where it can.
 DEFAULT_CLEARANCE = 2.0
 #: Chaikin corner-cutting rounds of the smoothing.
@@ -76,6 +82,7 @@ class PathRefiner:
         self._coster = None if self.cost is None else edge_cost(self.cost, floor=self.floor, step=self.step,
                                                                 quick=False)
         self._integral: np.ndarray | None = None
+        self._low: np.ndarray | None = None
 
     # ------------------------------------------------------------------ segment tests
     def measure(self, p0: np.ndarray, p1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -102,21 +109,72 @@ class PathRefiner:
         peak = np.maximum.reduceat(vals, np.searchsorted(parts.seg, np.arange(len(p0))))
         return free, weight, peak
 
-    def _sampled_hit(self, p0: np.ndarray, p1: np.ndarray, spacing: float = 3.0) -> np.ndarray:
-        """bool (E,): segments with a point (sampled every ``spacing`` px, end points
-        included) in an obstacle cell; such a segment certainly collides (a cheap reject)."""
-        if len(p0) == 0:
-            return np.zeros(0, dtype=bool)
+    def _maybe_good(self, p0: np.ndarray, p1: np.ndarray, budget: np.ndarray) -> np.ndarray:
+        """bool (E,): the segments that may be collision-free and weigh at most ``budget``
+        (E,); the others certainly are not (a cheap reject before the exact test).
+
+        Points are sampled every :data:`_SPACING` px or less (end points included), in
+        blocks that grow from the start of each segment, and a segment is dropped as soon as
+        a sample lies in an obstacle cell (so the segment collides) or a lower bound of its
+        weight exceeds its budget: the length at ``floor + base`` plus, per sample, the part
+        of the segment within half the sample spacing of it (1 px at most, so within one
+        cell of the sample's cell) times the lowest excess cost of the 3 x 3 cells around it
+        (the edge rule charges every cell at least its length times its excess). A segment
+        that meets a wall or a costly patch early costs only the samples up to there."""
+        e = len(p0)
+        keep = np.ones(e, dtype=bool)
+        if e == 0:
+            return keep
         d = p1 - p0
-        count = np.ceil(np.hypot(d[:, 0], d[:, 1]) / spacing).astype(np.intp) + 1
-        seg = np.repeat(np.arange(len(p0)), count)
-        first = np.cumsum(count) - count
-        t = (np.arange(len(seg)) - first[seg]) / np.maximum(count - 1, 1)[seg]
-        pts = p0[seg] + t[:, None] * d[seg]
-        h, w = self.occupancy.shape
-        cols = np.clip(pts[:, 0].astype(np.intp), 0, w - 1)
-        rows = np.clip(pts[:, 1].astype(np.intp), 0, h - 1)
-        return np.bincount(seg, weights=self.occupancy[rows, cols], minlength=len(p0)) > 0
+        length = np.hypot(d[:, 0], d[:, 1])
+        unit = 1.0 if self._coster is None else self.floor + self._coster.base   # weight per px at the lowest cost
+        limit = budget * (1.0 + 1e-9) + 1e-12          # float slack: never drop a segment the exact test keeps
+        bound = unit * length
+        keep &= bound <= limit
+        count = np.ceil(length / _SPACING).astype(np.intp) + 1
+        gap = length / np.maximum(count - 1, 1)
+        w = self.occupancy.shape[1]
+        low = self._low_excess()
+        occ = self.occupancy.ravel()
+        x0, y0 = p0[:, 0], p0[:, 1]
+        sx, sy = d[:, 0] / np.maximum(count - 1, 1), d[:, 1] / np.maximum(count - 1, 1)
+        if low is not None:   # the two end samples stand for half a gap each
+            c0 = y0.astype(np.intp) * w + x0.astype(np.intp)
+            last = count - 1                          # the last sample as the loop computes it
+            c1 = (y0 + last * sy).astype(np.intp) * w + (x0 + last * sx).astype(np.intp)
+            bound -= 0.5 * gap * (low[c0] + low[c1])
+        done = np.zeros(e, dtype=np.intp)
+        block = 16
+        active = np.flatnonzero(keep)
+        while len(active):
+            take = np.minimum(count[active] - done[active], block)
+            starts = np.cumsum(take) - take
+            seg = np.repeat(active, take)
+            k = np.arange(len(seg)) - np.repeat(starts - done[active], take)
+            # Points of the segments lie on the map (it is convex): no clipping needed.
+            cell = (y0[seg] + k * sy[seg]).astype(np.intp) * w + (x0[seg] + k * sx[seg]).astype(np.intp)
+            hit = np.logical_or.reduceat(occ[cell], starts)
+            if low is not None:
+                bound[active] += gap[active] * np.add.reduceat(low[cell], starts)
+                hit |= bound[active] > limit[active]
+            keep[active[hit]] = False
+            done[active] += take
+            active = active[~hit & (done[active] < count[active])]
+            block *= 4
+        return keep
+
+    def _low_excess(self) -> np.ndarray | None:
+        """float64 (H * W,): the lowest cost minus ``base`` over the 5 x 5 cells around each
+        cell (None without a cost map); built on first use."""
+        if self._coster is None:
+            return None
+        if self._low is None:
+            from scipy import ndimage
+
+            assert self.cost is not None
+            low = ndimage.minimum_filter(self.cost.astype(np.float64), size=3, mode="nearest").ravel()
+            self._low = np.maximum(low - self._coster.base, 0.0)
+        return self._low
 
     def cost_of(self, path: Any) -> float:
         """The path's cost: the summed weights of its segments."""
@@ -126,41 +184,76 @@ class PathRefiner:
     # ------------------------------------------------------------------ shortcutting
     def shortcut(self, path: Any) -> np.ndarray:
         """The path with greedy cost-respecting shortcuts (module doc); float64 (M, 2)."""
+        return self._shortcut(path)[0]
+
+    def _shortcut(self, path: Any) -> tuple[np.ndarray, float, float]:
+        """(:meth:`shortcut`'s path, the input's cost, the shortcut path's cost)."""
         pts = dedupe_path(_as_path(path))
+        if len(pts) < 2:
+            return pts, 0.0, 0.0
+        wt = self.measure(pts[:-1], pts[1:])[1]
+        cost_in = float(wt.sum())
         for _ in range(SHORTCUT_PASSES):
             if len(pts) <= 2:
                 break
-            new = self._shortcut_pass(pts)
+            new, wt_new = self._shortcut_pass(pts, wt)
             if len(new) == len(pts):
                 break
-            pts = new
-        return pts
+            pts, wt = new, wt_new
+        return pts, cost_in, float(wt.sum())
 
-    def _shortcut_pass(self, pts: np.ndarray) -> np.ndarray:
+    def _shortcut_pass(self, pts: np.ndarray, wt: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """One greedy pass: from each waypoint the farthest target of :data:`_LADDER` whose
+        segment is free and not costlier than the waypoints it replaces, then the chain of
+        those targets from the start. Candidates are pre-filtered (:meth:`_maybe_good`), and
+        those left are tested exactly farthest first per waypoint: one round of each
+        waypoint's farthest candidate, then all the remaining ones of the waypoints left
+        (the same targets as testing every candidate). ``wt``: the weights of the path's
+        segments when known (from the pass before). Returns (the chain's points, the
+        weights of its segments)."""
         n = len(pts)
+        if wt is None:
+            wt = self.measure(pts[:-1], pts[1:])[1]
+        cum = np.concatenate([[0.0], np.cumsum(wt)])
         i = np.repeat(np.arange(n - 2), len(_LADDER))
         j = i + np.tile(_LADDER, n - 2)
         i, j = i[j < n], j[j < n]
-        # Candidates with a sample in an obstacle cell collide: drop them before the exact test.
-        keep = ~self._sampled_hit(pts[i], pts[j])
+        keep = self._maybe_good(pts[i], pts[j], cum[j] - cum[i])
         i, j = i[keep], j[keep]
-        free, wt, _ = self.measure(np.concatenate([pts[:-1], pts[i]]), np.concatenate([pts[1:], pts[j]]))
-        cum = np.concatenate([[0.0], np.cumsum(wt[:n - 1])])
-        free, wij = free[n - 1:], wt[n - 1:]
-        good = free & (wij <= cum[j] - cum[i])
+        order = np.lexsort((-j, i))                     # per waypoint, farthest first
+        i, j = i[order], j[order]
         best = np.arange(1, n + 1)                      # from each waypoint, the farthest good target
         best[-1] = n - 1
-        np.maximum.at(best, i[good], j[good])
-        keep = [0]
-        while keep[-1] < n - 1:
-            keep.append(int(best[keep[-1]]))
-        return pts[keep]
+        weight = np.concatenate([wt, [0.0]])            # the weight of the segment to best[]
+        for round_ in range(2):
+            if len(i) == 0:
+                break
+            lead = np.concatenate([[True], i[1:] != i[:-1]]) if round_ == 0 else np.ones(len(i), dtype=bool)
+            ti, tj = i[lead], j[lead]
+            ok, wij, _ = self.measure(pts[ti], pts[tj])
+            good = np.flatnonzero(ok & (wij <= cum[tj] - cum[ti]))
+            # The farthest good target per waypoint (targets come farthest first).
+            first = good[np.concatenate([[True], ti[good][1:] != ti[good][:-1]])] if len(good) else good
+            best[ti[first]] = tj[first]
+            weight[ti[first]] = wij[first]
+            resolved = np.zeros(n, dtype=bool)
+            resolved[ti[first]] = True
+            rest = ~lead & ~resolved[i]
+            i, j = i[rest], j[rest]
+        chain = [0]
+        while chain[-1] < n - 1:
+            chain.append(int(best[chain[-1]]))
+        return pts[chain], weight[chain[:-1]]
 
     # ------------------------------------------------------------------ smoothing
-    def _accept(self, old: list[np.ndarray], new: list[np.ndarray]) -> np.ndarray:
+    def _accept(self, old: list[np.ndarray], new: list[np.ndarray], room: list[float] | None = None,
+                valid: np.ndarray | None = None) -> np.ndarray:
         """bool (C,): where the polyline ``new`` (points (C, 2) each) may replace ``old``
-        (same end points), for C candidates at once: free, no costlier cell, weight within
-        the slack."""
+        (same end points), for C candidates at once (only where ``valid``): free, no
+        costlier cell, weight within the slack, and, with ``room`` (a one-element list: how
+        much the path's cost may still rise), within that room: every move that does not
+        raise the cost, then the others in order while their rises fit (moves tested
+        together share no segment, so their changes add up); ``room`` is updated."""
         o, n = np.stack(old), np.stack(new)                # (K, C, 2)
         c = o.shape[1]
         split = (len(o) - 1) * c
@@ -168,7 +261,21 @@ class PathRefiner:
                                  np.concatenate([o[1:].reshape(-1, 2), n[1:].reshape(-1, 2)]))
         wo, po = wt[:split].reshape(-1, c), pk[:split].reshape(-1, c)
         fn, wn, pn = f[split:].reshape(-1, c), wt[split:].reshape(-1, c), pk[split:].reshape(-1, c)
-        return fn.all(0) & (pn.max(0) <= po.max(0)) & (wn.sum(0) <= (1.0 + SMOOTH_SLACK) * wo.sum(0))
+        w_old, w_new = wo.sum(0), wn.sum(0)
+        ok = fn.all(0) & (pn.max(0) <= po.max(0)) & (w_new <= (1.0 + SMOOTH_SLACK) * w_old)
+        if valid is not None:
+            ok &= valid
+        if room is None:
+            return ok
+        rise = w_new - w_old
+        fall = ok & (rise <= 0)
+        left = room[0] - float(rise[fall].sum())
+        up = np.flatnonzero(ok & (rise > 0))
+        fits = np.cumsum(rise[up]) <= left
+        ok = fall
+        ok[up[fits]] = True
+        room[0] = left - float(rise[up[fits]].sum())
+        return ok
 
     def _nearest_obstacle(self, p: np.ndarray, reach: float) -> tuple[float, np.ndarray] | None:
         """(distance px, unit direction away) of the obstacle square nearest to ``p`` within
@@ -189,7 +296,7 @@ class PathRefiner:
             return None
         return float(dist[m]), np.array([x - nx[m], y - ny[m]]) / dist[m]
 
-    def _push(self, pts: np.ndarray, clearance: float) -> np.ndarray:
+    def _push(self, pts: np.ndarray, clearance: float, room: list[float] | None = None) -> np.ndarray:
         """Inner waypoints pushed to ``clearance`` px from the nearest obstacle square where
         the checks allow (halving the push up to twice); odd and even waypoints in
         turn, so that the moves tested together share no segment."""
@@ -214,7 +321,8 @@ class PathRefiner:
                 cand = out[kk] + shift[idx]
                 on_map = (cand[:, 0] >= 0) & (cand[:, 0] < w) & (cand[:, 1] >= 0) & (cand[:, 1] < h)
                 cand = np.where(on_map[:, None], cand, out[kk])
-                ok = on_map & self._accept([out[kk - 1], out[kk], out[kk + 1]], [out[kk - 1], cand, out[kk + 1]])
+                ok = self._accept([out[kk - 1], out[kk], out[kk + 1]], [out[kk - 1], cand, out[kk + 1]], room,
+                                  on_map)
                 out[kk[ok]] = cand[ok]
                 todo[idx[ok]] = False
                 shift[idx] /= 2.0
@@ -237,7 +345,7 @@ class PathRefiner:
         t = self._integral
         return (t[r1, c1] - t[r0, c1] - t[r1, c0] + t[r0, c0]) > 0
 
-    def _bend(self, pts: np.ndarray, clearance: float) -> np.ndarray:
+    def _bend(self, pts: np.ndarray, clearance: float, room: list[float] | None = None) -> np.ndarray:
         """Segments that pass closer than ``clearance`` px to an obstacle get one new
         waypoint: the sample (every 2 px) in a near-wall cell closest to the segment's middle,
         pushed away from its nearest obstacle square (halving the push up to twice). Each
@@ -278,7 +386,7 @@ class PathRefiner:
             q = base[k] + shift[k]
             on_map = (q[:, 0] >= 0) & (q[:, 0] < w) & (q[:, 1] >= 0) & (q[:, 1] < h)
             q = np.where(on_map[:, None], q, base[k])
-            ok = on_map & self._accept([p0[sg[k]], p1[sg[k]]], [p0[sg[k]], q, p1[sg[k]]])
+            ok = self._accept([p0[sg[k]], p1[sg[k]]], [p0[sg[k]], q, p1[sg[k]]], room, on_map)
             chosen[k[ok]] = q[ok]
             todo[k[ok]] = False
             shift[k] /= 2.0
@@ -292,7 +400,7 @@ class PathRefiner:
         out[at[sg[good]] + 1] = chosen[good]
         return out
 
-    def _round(self, pts: np.ndarray) -> np.ndarray:
+    def _round(self, pts: np.ndarray, room: list[float] | None = None) -> np.ndarray:
         """One round of Chaikin corner cutting, odd and even corners in turn, each cut checked."""
         out = pts
         for parity in (1, 2):
@@ -302,7 +410,7 @@ class PathRefiner:
                 continue
             a, p, b = out[kk - 1], out[kk], out[kk + 1]
             q, s = p + (a - p) / 4.0, p + (b - p) / 4.0
-            ok = self._accept([a, p, b], [a, q, s, b])
+            ok = self._accept([a, p, b], [a, q, s, b], room)
             count = np.ones(n, dtype=np.intp)
             count[kk[ok]] = 2                                # a cut corner becomes two points
             first = np.cumsum(count) - count
@@ -314,15 +422,20 @@ class PathRefiner:
     def refine(self, path: Any, *, smooth: bool = True, clearance: float = DEFAULT_CLEARANCE) -> np.ndarray:
         """Shortcut ``path`` (float (N, 2) pixel points, free under the exact test) and, with
         ``smooth``, keep ``clearance`` px from obstacles where it can and round its corners
-        (module doc). Returns float64 (M, 2) from the same start to the same goal."""
+        (module doc). Returns float64 (M, 2) from the same start to the same goal, never
+        costlier than ``path``: the smoothing may spend only what the shortcuts saved."""
         if not isinstance(clearance, (int, float, np.number)) or not (np.isfinite(clearance) and clearance >= 0):
             raise ParameterError(f"clearance must be a number of px >= 0, got {clearance!r}")
-        pts = self.shortcut(path)
+        pts, cost_in, cost_short = self._shortcut(path)
         if smooth and len(pts) > 2:
+            short = pts
+            room = [cost_in - cost_short]
             if clearance > 0:
-                pts = self._bend(self._push(pts, float(clearance)), float(clearance))
+                pts = self._bend(self._push(pts, float(clearance), room), float(clearance), room)
             for _ in range(ROUNDS):
-                pts = self._round(pts)
+                pts = self._round(pts, room)
+            if self.cost_of(pts) > cost_in:    # rounding of the sums: keep the promise exactly
+                pts = short
         log.debug("refined a %d-point path to %d points (smooth=%s)", len(path), len(pts), smooth)
         return pts
 
