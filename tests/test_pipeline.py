@@ -516,6 +516,45 @@ def test_roadmap_that_misses_a_connection_falls_back_to_grid_astar():
     assert dense.success and dense.plan.planner == "prm" and not dense.summary()["grid_fallback"]
 
 
+def split_building() -> np.ndarray:
+    """bool (400, 600): a full wall at column 300 (two free regions); the left one split by a
+    wall at row 200 with a one-pixel door at column 20, which a sparse roadmap misses."""
+    occ = np.zeros((400, 600), dtype=bool)
+    occ[:, 300] = True
+    occ[200, :300] = True
+    occ[200, 20] = False
+    return occ
+
+
+def test_unconnected_pairs_answer_as_fast_as_connected_ones():
+    """A pair in two free regions fails at once, and a pair the roadmap leaves unconnected in
+    one region joins along the grid in a window, not by a search of the whole map (about
+    0.1 s here against 0.6 s for the old pure-Python grid A* on an idle machine). Generous
+    bounds for a shared machine; the real figures are `igprm bench bigmap`'s
+    `query_ms_max`."""
+    import time
+
+    occ = split_building()
+    yy, xx = np.mgrid[0:400, 0:600]
+    cost = (0.2 + 0.2 * np.sin(xx / 7.0) * np.sin(yy / 5.0)).astype(np.float32)
+    cost[185:216] = 0.6               # the door is costly: the cheap-region repair does not bridge it
+    prepared = build_map_roadmap(occ, cost=cost, nodes=60, k=4, seed=0)
+    prepared.query((100.5, 100.5), (150.5, 120.5))              # warm the caches
+    t = time.perf_counter()
+    apart = prepared.query((100.5, 100.5), (450.5, 100.5))
+    apart_s = time.perf_counter() - t
+    assert not apart.success and "not connected" in apart.message
+    t = time.perf_counter()
+    door = prepared.query((100.5, 100.5), (100.5, 300.5))
+    door_s = time.perf_counter() - t
+    assert door.success, door.message
+    assert door.summary()["grid_fallback"] and "joined along the working grid" in door.message
+    assert path_free(occ, door.path_pixels)
+    assert apart_s < 0.45 and door_s < 0.45, (apart_s, door_s)
+    again = prepared.query((100.5, 100.5), (100.5, 300.5))      # deterministic
+    np.testing.assert_array_equal(again.path_pixels, door.path_pixels)
+
+
 @settings(max_examples=30, deadline=None)
 @given(seed=st.integers(0, 10_000))
 def test_exact_maps_check_segments_like_the_planner(seed):
