@@ -578,3 +578,8 @@ def test_bigmap_benchmark_prints_one_json_line(capsys):
     assert [r["scale"] for r in report["scales"]] == [0.5, 1.0]
     assert 0 < report["warm_s"] < report["e2e_s"] and report["peak_mb"] > 0
     assert report["scales"][1]["pixels"] > 3.9 * report["scales"][0]["pixels"]
+    replan = report["replan"]
+    for key in ("sentence_ms", "query_ms", "query_refined_ms", "query_ms_max", "query_refined_ms_max"):
+        assert replan[key] > 0, key
+    assert replan["query_ms_max"] >= replan["query_ms"] and replan["query_refined_ms_max"] >= replan["query_refined_ms"]
+    assert len(replan["load_average"]["before"]) == 3

@@ -22,7 +22,8 @@ torch's allocations) and its cold start are its own:
   same process: ``query_ms`` the median wall time of :meth:`MapRoadmap.query` for
   ``queries`` new start/goal pairs (seeded random free cells of the map's largest free
   region) with path refinement off, ``query_refined_ms`` the same with it on
-  (:mod:`igprm.planning.smoothing`), and ``sentence_ms`` the median time to prepare the same
+  (:mod:`igprm.planning.smoothing`), ``query_ms_max`` and ``query_refined_ms_max`` the
+  slowest pair of each, ``load_average`` (1, 5, 15 min) before and after, and ``sentence_ms`` the median time to prepare the same
   loaded map for a new sentence (:data:`REPLAN_SENTENCES`, each once: reading, relevance,
   resampling, cost prediction, roadmap), with the median of each stage.
 * ``torch_imported``: whether the measured process imported torch at all (it does not when
@@ -122,8 +123,6 @@ def child_main(t0: float, spec_json: str) -> None:
 
 def replanning(spec: dict[str, Any], prepared: Any) -> dict[str, Any]:
     """The ``replan`` measurement of the module doc on a prepared (warm) map."""
-    from dataclasses import replace
-
     from scipy import ndimage
 
     from igprm.dropin.build import prepare
@@ -137,19 +136,26 @@ def replanning(spec: dict[str, Any], prepared: Any) -> dict[str, Any]:
     rng = np.random.default_rng(0)
     pairs = cells[rng.integers(len(cells), size=(int(spec["queries"]), 2))]
     times, refined, found = [], [], 0
-    raw, smooth = prepared, None
-    if hasattr(prepared, "refine"):   # the raw roadmap path, and the refined one
-        raw, smooth = replace(prepared, refine=False), replace(prepared, refine=True)
+    load_before = [round(v, 2) for v in os.getloadavg()]
+    # The raw roadmap path and the refined one, on the prepared map as plan_on_map returned
+    # it (its tables built on first use, such as the refiner's, kept: they belong to the map).
+    refine = getattr(prepared, "refine", None)
     for a, b in pairs:
         s, g = (float(a[1]) + 0.5, float(a[0]) + 0.5), (float(b[1]) + 0.5, float(b[0]) + 0.5)
+        if refine is not None:
+            prepared.refine = False
         t = time.perf_counter()
-        res = raw.query(s, g, pixels=True)
+        res = prepared.query(s, g, pixels=True)
         times.append((time.perf_counter() - t) * 1e3)
         found += bool(res.success)
-        if smooth is not None:
+        if refine is not None:
+            prepared.refine = True
             t = time.perf_counter()
-            smooth.query(s, g, pixels=True)
+            prepared.query(s, g, pixels=True)
             refined.append((time.perf_counter() - t) * 1e3)
+    if refine is not None:
+        prepared.refine = refine
+    load_queries = [round(v, 2) for v in os.getloadavg()]
     loaded, kind, label = load_planning_map(spec["map"])
     options = PlanOptions.make(force=True)
     sentence_ms, stages = [], {}
@@ -162,6 +168,10 @@ def replanning(spec: dict[str, Any], prepared: Any) -> dict[str, Any]:
     return {"queries": len(times), "query_ms": float(np.median(times)), "query_ms_max": float(np.max(times)),
             "query_found": found / max(len(times), 1),
             "query_refined_ms": float(np.median(refined)) if refined else None,
+            "query_refined_ms_max": float(np.max(refined)) if refined else None,
+            "query_ms_runs": [round(v, 2) for v in times], "query_refined_ms_runs": [round(v, 2) for v in refined],
+            "load_average": {"before": load_before, "after_queries": load_queries,
+                             "after": [round(v, 2) for v in os.getloadavg()]},
             "sentences": len(sentence_ms), "sentence_ms": float(np.median(sentence_ms)),
             "sentence_ms_runs": [round(v, 1) for v in sentence_ms],
             "sentence_stages_ms": {k: round(float(np.median(v)), 1) for k, v in stages.items()},
@@ -421,7 +431,8 @@ def run(args: argparse.Namespace) -> int:
               f"({100 * report['regions_overhead']:+.0f} %)")
     rp = report["replan"]
     if rp is not None:
-        refined = f", {rp['query_refined_ms']:.1f} ms with refinement" if rp["query_refined_ms"] is not None else ""
+        refined = (f", {rp['query_refined_ms']:.1f} ms with refinement (max {rp['query_refined_ms_max']:.1f})"
+                   if rp["query_refined_ms"] is not None else "")
         print(f"replanning at scale 1 ({rp['nodes']} nodes): new start/goal {rp['query_ms']:.1f} ms median "
               f"(max {rp['query_ms_max']:.1f}, {rp['queries']} pairs, found {rp['query_found']:.2f}){refined}; "
               f"new sentence {rp['sentence_ms']:.0f} ms median over {rp['sentences']} "
