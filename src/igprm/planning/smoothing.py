@@ -434,7 +434,9 @@ class PathRefiner:
                 pts = self._bend(self._push(pts, float(clearance), room), float(clearance), room)
             for _ in range(ROUNDS):
                 pts = self._round(pts, room)
-            if self.cost_of(pts) > cost_in:    # rounding of the sums: keep the promise exactly
+            # The room's sums round differently from the path's: where less than a 1e-9 share
+            # of the cost is left, check the promise on the path itself.
+            if room[0] <= 1e-9 * abs(cost_in) and self.cost_of(pts) > cost_in:
                 pts = short
         log.debug("refined a %d-point path to %d points (smooth=%s)", len(path), len(pts), smooth)
         return pts
