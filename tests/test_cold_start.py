@@ -165,3 +165,37 @@ def test_the_core_dependencies_alone_plan_map_files_with_the_building_model():
     map file with the default building model and named places."""
     out = _run(_CORE_ONLY)
     assert out == {"success": True, "avoided": ["west corridor"], "model": "building"}
+
+
+#: Modules a fresh ``igprm plan`` on a map file (building model, regions) must not import:
+#: the other sub-commands and their argument trees, the web stack, plotting, torch, tqdm's
+#: notebook flavour (asyncio) and the HTTP embedder's urllib, scipy submodules it does not use.
+NOT_FOR_PLAN = ("torch", "matplotlib", "fastapi", "uvicorn", "starlette", "pydantic", "sklearn", "asyncio",
+                "tqdm.asyncio", "urllib.request", "http.client", "scipy.optimize", "scipy.stats",
+                "scipy.interpolate", "scipy.signal", "scipy.integrate", "igprm.serve", "igprm.bench",
+                "igprm.experiments", "igprm.dataset", "igprm.envs.registry", "igprm.viz",
+                *(f"igprm.commands.{name}" for name in ("demo", "show", "dataset", "train", "model", "roadmap",
+                                                        "regions", "interpret", "instructions", "evaluate",
+                                                        "bench", "serve", "route", "ros")))
+
+
+def test_plan_command_imports_only_what_it_uses(tmp_path):
+    """``igprm plan`` builds only its own parser and, planning on the Willow map with its
+    regions file, loads none of :data:`NOT_FOR_PLAN` (the bundled building model, ONNX)."""
+    from igprm.mapio import bundled_map_path
+    from igprm.regions import bundled_regions_path
+
+    regions = bundled_regions_path("willow-full-0.05")
+    if regions is None:
+        pytest.skip("no bundled Willow regions file")
+    args = ["plan", "--map", str(bundled_map_path("willow-full-0.05")), "--regions", str(regions),
+            "--start", "12,40", "--goal", "50,8", "--instruction",
+            "keep a safe distance from the walls and avoid the steps, and stay out of the kitchen",
+            "--out", str(tmp_path / "p.yaml"), "--nav2-mask", str(tmp_path / "m.yaml")]
+    code = ("import json, sys, contextlib, io\n"
+            "from igprm.cli import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n"
+            "    rc = main(sys.argv[1:])\n"
+            f"print(json.dumps({{'rc': rc, 'loaded': {_loaded(NOT_FOR_PLAN)}}}))")
+    out = _run(code, *args)
+    assert out == {"rc": 0, "loaded": []}

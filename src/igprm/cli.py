@@ -39,14 +39,27 @@ EXIT_BAD_INPUT = 1
 EXIT_NO_PATH = 3
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The ``igprm`` parser with every sub-command, or with sub-command ``only`` alone (what
+    :func:`main` builds when the command line names one: the others' modules and argument
+    trees are not loaded)."""
     parser = argparse.ArgumentParser(prog="igprm", description="Instruction-guided path planning.")
     parser.add_argument("-v", "--verbose", action="store_true", help="log progress to stderr")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    for name in COMMANDS:
+    for name in COMMANDS if only is None else (only,):
         importlib.import_module(f"igprm.commands.{name}").add_parser(sub)
     return parser
+
+
+def named_command(argv: Sequence[str]) -> str | None:
+    """The sub-command ``argv`` names (its first token that is not a top-level option), or
+    None when that is not one of :data:`COMMANDS` (help, a typo: the full parser answers)."""
+    for token in argv:
+        if token in ("-v", "--verbose"):
+            continue
+        return token if token in COMMANDS else None
+    return None
 
 
 def join_negative_values(argv: Sequence[str]) -> list[str]:
@@ -88,8 +101,9 @@ def missing_extra(exc: ModuleNotFoundError, args: argparse.Namespace) -> str | N
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(join_negative_values(sys.argv[1:] if argv is None else argv))
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(named_command(argv))
+    args = parser.parse_args(join_negative_values(argv))
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
                         format="%(levelname)s %(name)s: %(message)s")
     try:

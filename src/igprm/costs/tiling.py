@@ -14,7 +14,6 @@ import logging
 from typing import Any
 
 import numpy as np
-from tqdm.auto import tqdm
 
 from igprm.errors import ModelError, ParameterError
 from igprm.grid import Grid
@@ -86,8 +85,7 @@ def predict_tiled(network: Any, grid: Grid, embedding: np.ndarray, *, tile: int 
     else:
         out = np.empty((h, w), dtype=np.float32)
         windows = [(r, c) for r in rows for c in cols]
-        for (r0, r1, cr0, cr1), (c0, c1, cc0, cc1) in tqdm(windows, desc="predict tiles", unit="tile",
-                                                            disable=not progress):
+        for (r0, r1, cr0, cr1), (c0, c1, cc0, cc1) in _progress(windows, progress):
             piece = np.asarray(network.predict_embedded(maps[None, :, r0:r1, c0:c1], emb))
             if piece.shape != (1, r1 - r0, c1 - c0):
                 raise ModelError(f"model returned shape {piece.shape} for a {r1 - r0}x{c1 - c0} window")
@@ -97,3 +95,18 @@ def predict_tiled(network: Any, grid: Grid, embedding: np.ndarray, *, tile: int 
     if not np.all(np.isfinite(out)) or out.min() < 0 or out.max() > 1:
         raise ModelError("the model predicted costs outside [0, 1] or non-finite costs")
     return out
+
+
+def _progress(windows: list[Any], show: bool) -> Any:
+    """``windows`` with a "predict tiles" bar on stderr when ``show``. tqdm is imported only
+    then (it costs tens of ms at a fresh start), and its notebook flavour only inside IPython
+    (tqdm.auto pulls asyncio in)."""
+    if not show:
+        return windows
+    import sys
+
+    if "IPython" in sys.modules:
+        from tqdm.auto import tqdm
+    else:
+        from tqdm import tqdm
+    return tqdm(windows, desc="predict tiles", unit="tile")

@@ -12,8 +12,6 @@ import json
 import logging
 import os
 import socket
-import urllib.error
-import urllib.request
 from typing import Any
 
 import numpy as np
@@ -105,6 +103,9 @@ class OpenAIEmbedder(Embedder):
         return headers
 
     def _post(self, texts: list[str]) -> Any:
+        import urllib.error       # here, not at import: igprm.embed is on every plan's path
+        import urllib.request
+
         body = json.dumps({"model": self.model, "input": texts}).encode("utf-8")
         request = urllib.request.Request(self.url, data=body, headers=self._headers(),
                                          method="POST")
