@@ -19,7 +19,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy import ndimage
 
 from igprm.costmap import check_cost_map
 from igprm.dropin.inputs import map_point
@@ -32,6 +31,7 @@ from igprm.planning.astar import astar, window_search
 from igprm.planning.collision import CollisionMaps, point_free, segments_free_fast
 from igprm.planning.edgecost import DEFAULT_FLOOR, edge_cost
 from igprm.planning.gridgraph import dedupe_path, exact_maps, grid_join, repair_segment
+from igprm.planning.raster import label4
 from igprm.planning.result import PlanResult
 from igprm.planning.roadmap import Roadmap
 from igprm.resample import Resampling, cost_to_original, resample_grid
@@ -330,7 +330,7 @@ class MapRoadmap:
         if plan.success:
             return plan
         if self._labels is None:
-            self._labels = ndimage.label(self.working.free)[0]  # 4-connected = 8 without corner cutting
+            self._labels = label4(self.working.free)[0]  # 4-connected = 8 without corner cutting
         la, lb = self._labels[int(a[1]), int(a[0])], self._labels[int(b[1]), int(b[0])]
         if la != lb:
             return PlanResult.failure(

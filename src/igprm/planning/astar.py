@@ -103,7 +103,7 @@ def window_graph(occ: np.ndarray, cost_map: np.ndarray | None, base: float, floo
     lowest cost ``base`` (lengths without a cost map)."""
     from scipy.sparse import csr_matrix
 
-    from igprm.planning.gridgraph import grid_edges
+    from igprm.planning.raster import grid_edges
 
     r0, r1, c0, c1 = window
     free = ~occ[r0:r1, c0:c1]

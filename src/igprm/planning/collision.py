@@ -18,7 +18,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy import ndimage
 
 from igprm.errors import MapError, PointError
 from igprm.grid import Grid
@@ -62,6 +61,8 @@ def nearest_free_point(occupancy: np.ndarray, point: np.ndarray) -> tuple[float,
     x = float(np.clip(point[0], 0, w - 1)) if np.isfinite(point[0]) else 0.0
     y = float(np.clip(point[1], 0, h - 1)) if np.isfinite(point[1]) else 0.0
     row, col = int(y), int(x)
+    from scipy import ndimage   # only for this message: not at import (planning/raster.py)
+
     _, (rows, cols) = ndimage.distance_transform_edt(occ, return_indices=True)
     return float(cols[row, col]) + 0.5, float(rows[row, col]) + 0.5
 
@@ -172,8 +173,9 @@ def blocked_clearance(blocked: np.ndarray) -> np.ndarray:
     True), for :func:`box_exits`."""
     # Squares at cell offset (di, dj) are sqrt(max(|di|-1, 0)^2 + max(|dj|-1, 0)^2) >=
     # max(|di|-1, |dj|-1, 0) apart: the chessboard distance to the 3x3-dilated cells.
-    near = ndimage.maximum_filter(blocked, size=3, mode="constant", cval=False)
-    return ndimage.distance_transform_cdt(~near, metric="chessboard").astype(np.float64)
+    from igprm.planning.raster import chessboard_distance, dilate3
+
+    return chessboard_distance(dilate3(blocked)).astype(np.float64)
 
 
 def _rows_cols(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -8,8 +8,6 @@ All points are (x, y) float pixel coordinates; cells are (row, col); occupancy i
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
@@ -17,8 +15,7 @@ from scipy.sparse.csgraph import dijkstra
 from igprm.errors import PointError
 from igprm.planning.astar import astar
 from igprm.planning.collision import CollisionMaps
-
-_SQRT2 = math.sqrt(2.0)
+from igprm.planning.raster import grid_edges as grid_edges  # importable from here too
 
 
 def exact_maps(occupancy: np.ndarray) -> CollisionMaps:
@@ -40,25 +37,6 @@ def dedupe_path(points: np.ndarray) -> np.ndarray:
         return pts.copy()
     keep = np.concatenate([[True], np.any(np.diff(pts, axis=0) != 0, axis=1)])
     return pts[keep].copy()
-
-
-def grid_edges(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The 8-connected moves between True cells of ``mask`` (bool (h, w)), each once:
-    (from, to) flat indices ``row * w + col`` and lengths 1 or sqrt(2); diagonal moves need
-    both side cells True (no corner cutting)."""
-    h, w = mask.shape
-    idx = np.arange(h * w).reshape(h, w)
-    src, dst, wt = [], [], []
-    for dr, dc, length in ((0, 1, 1.0), (1, 0, 1.0), (1, 1, _SQRT2), (1, -1, _SQRT2)):
-        ra, rb = slice(0, h - dr), slice(dr, h)
-        ca, cb = (slice(0, w - dc), slice(dc, w)) if dc >= 0 else (slice(1, w), slice(0, w - 1))
-        ok = mask[ra, ca] & mask[rb, cb]
-        if dr and dc:
-            ok &= mask[ra, cb] & mask[rb, ca]
-        src.append(idx[ra, ca][ok])
-        dst.append(idx[rb, cb][ok])
-        wt.append(np.full(int(ok.sum()), length))
-    return np.concatenate(src), np.concatenate(dst), np.concatenate(wt)
 
 
 def grid_graph(free: np.ndarray) -> csr_matrix:

@@ -39,11 +39,11 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from scipy import ndimage
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
 from igprm.planning.gridgraph import grid_edges
+from igprm.planning.raster import label4
 
 log = logging.getLogger(__name__)
 
@@ -164,7 +164,7 @@ def find_bridges(points: np.ndarray, edges: np.ndarray, peaks: np.ndarray, occup
     nodes = np.flatnonzero(inside)
     if comp[nodes].min() == comp[nodes].max():          # one component: nothing to join
         return empty
-    labels, nlab = ndimage.label(mask)
+    labels, nlab = label4(mask)
     region = labels.ravel()[cells]
     # Regions with nodes of two or more components (most roadmaps have none: stop early).
     key = np.unique(region[nodes].astype(np.int64) * ncomp + comp[nodes])

@@ -169,10 +169,10 @@ class PathRefiner:
         if self._coster is None:
             return None
         if self._low is None:
-            from scipy import ndimage
+            from igprm.planning.raster import min3
 
             assert self.cost is not None
-            low = ndimage.minimum_filter(self.cost.astype(np.float64), size=3, mode="nearest").ravel()
+            low = min3(self.cost).astype(np.float64).ravel()     # exact: the minimum of stored values
             self._low = np.maximum(low - self._coster.base, 0.0)
         return self._low
 
