@@ -169,9 +169,10 @@ def test_the_core_dependencies_alone_plan_map_files_with_the_building_model():
 
 #: Modules a fresh ``igprm plan`` on a map file (building model, regions) must not import:
 #: the other sub-commands and their argument trees, the web stack, plotting, torch, tqdm's
-#: notebook flavour (asyncio) and the HTTP embedder's urllib, scipy submodules it does not use.
+#: notebook flavour (asyncio) and the HTTP embedder's urllib, scipy submodules it does not use
+#: (scipy.ndimage included: planning.raster stands in for it on working-size maps).
 NOT_FOR_PLAN = ("torch", "matplotlib", "fastapi", "uvicorn", "starlette", "pydantic", "sklearn", "asyncio",
-                "tqdm.asyncio", "urllib.request", "http.client", "scipy.optimize", "scipy.stats",
+                "tqdm.asyncio", "urllib.request", "http.client", "scipy.ndimage", "scipy.optimize", "scipy.stats",
                 "scipy.interpolate", "scipy.signal", "scipy.integrate", "igprm.serve", "igprm.bench",
                 "igprm.experiments", "igprm.dataset", "igprm.envs.registry", "igprm.viz",
                 *(f"igprm.commands.{name}" for name in ("demo", "show", "dataset", "train", "model", "roadmap",
