@@ -51,22 +51,27 @@ def astar(occupancy: np.ndarray | Grid, cost: np.ndarray | None, start: Any, goa
     for policy "igprm", ignored by "prm"). ``PlanResult.nodes`` counts expanded cells.
     """
     t0 = time.perf_counter()
-    occ = as_occupancy(occupancy)
-    policy = check_policy(policy)
-    floor, _ = check_floor_step(floor, 1.0)
-    cost_map = policy_cost_map(policy, cost, occ.shape)
-    s = check_point(occ, start, "start")
-    g = check_point(occ, goal, "goal")
-    h, w = occ.shape
-    src = int(s[1]) * w + int(s[0])
-    dst = int(g[1]) * w + int(g[0])
-
+    occ, cost_map, floor, s, g, src, dst = _inputs(occupancy, cost, start, goal, floor, policy)
     if src == dst:
         cells = [src]
         expanded = 1
     else:
         cells, expanded = _search(occ, cost_map, src, dst, floor)
     return _result(occ, cost_map, s, g, src, dst, cells, expanded, floor, t0)
+
+
+def _inputs(occupancy: Any, cost: Any, start: Any, goal: Any, floor: Any, policy: str
+            ) -> tuple[np.ndarray, np.ndarray | None, float, np.ndarray, np.ndarray, int, int]:
+    """Checked (occupancy, cost map or None, floor, start, goal, start cell, goal cell) of a
+    grid search (flat cell indices ``row * W + col``)."""
+    occ = as_occupancy(occupancy)
+    policy = check_policy(policy)
+    floor, _ = check_floor_step(floor, 1.0)
+    cost_map = policy_cost_map(policy, cost, occ.shape)
+    s = check_point(occ, start, "start")
+    g = check_point(occ, goal, "goal")
+    w = occ.shape[1]
+    return occ, cost_map, floor, s, g, int(s[1]) * w + int(s[0]), int(g[1]) * w + int(g[0])
 
 
 def _result(occ: np.ndarray, cost_map: np.ndarray | None, s: np.ndarray, g: np.ndarray, src: int, dst: int,
@@ -140,15 +145,8 @@ def window_search(occupancy: np.ndarray | Grid, cost: np.ndarray | None, start: 
     from scipy.sparse.csgraph import dijkstra
 
     t0 = time.perf_counter()
-    occ = as_occupancy(occupancy)
-    policy = check_policy(policy)
-    floor, _ = check_floor_step(floor, 1.0)
-    cost_map = policy_cost_map(policy, cost, occ.shape)
-    s = check_point(occ, start, "start")
-    g = check_point(occ, goal, "goal")
+    occ, cost_map, floor, s, g, src, dst = _inputs(occupancy, cost, start, goal, floor, policy)
     h, w = occ.shape
-    src = int(s[1]) * w + int(s[0])
-    dst = int(g[1]) * w + int(g[0])
     if src == dst:
         return _result(occ, cost_map, s, g, src, dst, [src], 1, floor, t0)
     base = float(cost_map.min()) if cost_map is not None else 0.0

@@ -206,10 +206,7 @@ class Roadmap:
                     ng, wg = np.array([post.node], dtype=np.intp), np.array([post.weight])
         # Dijkstra from the start, appended as row n of the symmetric roadmap graph; the goal
         # is reached through the best of its neighbours (or directly from the start).
-        aug = csr_matrix((np.concatenate([graph.data, np.maximum(ws, _MIN_WEIGHT)]),
-                          np.concatenate([graph.indices, ns]),
-                          np.concatenate([graph.indptr, [graph.indptr[-1] + len(ns)]])), shape=(n + 1, n + 1))
-        dist, pred = dijkstra(aug, directed=True, indices=n, return_predecessors=True)
+        dist, pred = _from_new_node(graph, ns, ws)
         via = dist[ng] + wg
         best = int(np.argmin(via)) if len(via) else -1
         timings = {"build_ms": self.build_ms}
@@ -250,10 +247,7 @@ class Roadmap:
             pre = self._grid_join(p)
             if pre is not None:
                 ns, ws = np.array([pre.node], dtype=np.intp), np.array([pre.weight])
-        aug = csr_matrix((np.concatenate([graph.data, np.maximum(ws, _MIN_WEIGHT)]),
-                          np.concatenate([graph.indices, ns]),
-                          np.concatenate([graph.indptr, [graph.indptr[-1] + len(ns)]])), shape=(n + 1, n + 1))
-        dist, pred = dijkstra(aug, directed=True, indices=n, return_predecessors=True)
+        dist, pred = _from_new_node(graph, ns, ws)
 
         def path_to(i: int) -> np.ndarray:
             order = [int(i)]
@@ -263,6 +257,15 @@ class Roadmap:
                                    self.points[order[-2::-1]]])
 
         return dist[:n], path_to
+
+
+def _from_new_node(graph: csr_matrix, ns: np.ndarray, ws: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Dijkstra (dist, pred over N + 1 nodes) from a new node appended as row N of the
+    symmetric roadmap graph, joined to nodes ``ns`` by weights ``ws``."""
+    n = graph.shape[0]
+    aug = csr_matrix((np.concatenate([graph.data, np.maximum(ws, _MIN_WEIGHT)]), np.concatenate([graph.indices, ns]),
+                      np.concatenate([graph.indptr, [graph.indptr[-1] + len(ns)]])), shape=(n + 1, n + 1))
+    return dijkstra(aug, directed=True, indices=n, return_predecessors=True)
 
 
 def _tree(points: np.ndarray) -> cKDTree:
