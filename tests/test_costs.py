@@ -248,3 +248,17 @@ def test_costmodel_predict_reads_regions_files(building, tmp_path):
     a = building.predict(grid, grid_text, places=path)
     b = building.predict(grid, grid_text, places=load_regions(path, grid))
     np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("name", ["building", "synthetic"])
+def test_a_plan_reads_its_sentence_exactly_once(name, monkeypatch):
+    import igprm.reading.reader as reader
+
+    calls = []
+    real = reader._read
+    monkeypatch.setattr(reader, "_read", lambda text, table: calls.append(text) or real(text, table))
+    grid, masks = two_rooms(1.0 if name == "synthetic" else 0.05)
+    regions = regions_from_masks(masks, grid)
+    r = build_map_roadmap(grid, "go through the east, carefully", model=name, regions=regions, nodes=300)
+    assert calls == ["go through the east, carefully"]
+    assert r.interpretation["reading"]["via"] == ["east"]
