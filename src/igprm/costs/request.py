@@ -35,11 +35,6 @@ class Request:
     layers: tuple[str, ...] = ()
     force: bool = False
 
-    @property
-    def place_names(self) -> tuple[str, ...]:
-        """Canonical names of the known places (empty without regions)."""
-        return tuple(self.regions.names) if self.regions is not None else ()
-
 
 def make_request(text: str, *, regions: Any = None, layers: Any = (), force: bool = False) -> Request:
     """Read ``text`` once (with the place names of ``regions``, an

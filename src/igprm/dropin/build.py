@@ -30,6 +30,7 @@ from igprm.errors import MapError, ParameterError
 from igprm.grid import Grid
 from igprm.model.resolve import model_identity, resolve_model
 from igprm.planning.roadmap import build_roadmap, check_policy
+from igprm.regions import as_regions
 from igprm.resample import (
     choose_resampling,
     cost_to_working,
@@ -86,20 +87,7 @@ def build_map_roadmap(map_path_or_grid: Any, instruction: str | None = None, *, 
                    options=opts, load_ms=(time.perf_counter() - t) * 1e3)
 
 
-def _load_regions(regions: Any, grid: Grid) -> Any:
-    """:class:`igprm.regions.Regions` from a file or object, checked to lie on ``grid``."""
-    if regions is None:
-        return None
-    from igprm.regions import Regions, load_regions
-
-    if isinstance(regions, (str, os.PathLike)):
-        return load_regions(regions, grid)
-    if isinstance(regions, Regions):
-        return regions.check_on(grid)
-    raise ParameterError(f"regions must be a regions file or igprm.regions.Regions, got {type(regions).__name__}")
-
-
-def cost_source_for(instruction: Any, model: ModelRef, cost: Any, grid: Grid, options: PlanOptions
+def cost_source_for(instruction: str | None, model: ModelRef, cost: Any, grid: Grid, options: PlanOptions
                     ) -> tuple[Any, str | None, str | None]:
     """(:class:`~igprm.costs.CostSource`, model name, model fingerprint) of a request: the
     given cost map, the expert rule of the reading (``cost_source="expert"``), or the
@@ -122,30 +110,29 @@ def cost_source_for(instruction: Any, model: ModelRef, cost: Any, grid: Grid, op
                         progress=options.progress), name, model_identity(cost_model))
 
 
-def prepare(grid: Grid, kind: str, label: str, instruction: Any, *, model: ModelRef, cost: Any,
+def prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, model: ModelRef, cost: Any,
             options: PlanOptions, regions: Any = None, layers: Mapping[str, Any] | None = None,
             load_ms: float = 0.0) -> MapRoadmap:
     """:func:`build_map_roadmap` on a loaded map (request checked by the caller).
 
     The sentence is read once (:func:`igprm.costs.make_request`, with the regions' place
-    names) unless ``instruction`` is a :class:`igprm.costs.Request` already; the cost
-    source's gate, its cost map and the reported interpretation all use that one reading.
+    names); the cost source's gate, its cost map and the reported interpretation all use
+    that one reading.
     """
-    from igprm.costs import Request, make_request
+    from igprm.costs import make_request
     from igprm.mapio import map_hash
 
     opts = options
     t = time.perf_counter()
     grid = with_layers(grid, layers)
-    place_set = _load_regions(regions, grid)
+    place_set = as_regions(regions, grid)
     source, model_name, model_hash = cost_source_for(instruction, model, cost, grid, opts)
     timings = {"load_ms": load_ms + (time.perf_counter() - t) * 1e3}
 
     request = None
     if instruction is not None:
         t = time.perf_counter()
-        request = instruction if isinstance(instruction, Request) else \
-            make_request(instruction, regions=place_set, layers=grid.layers, force=opts.force)
+        request = make_request(instruction, regions=place_set, layers=grid.layers, force=opts.force)
         timings["read_ms"] = (time.perf_counter() - t) * 1e3
     verdict = None
     if source is not None:

@@ -495,12 +495,11 @@ class CostInterpretation:
 
 
 def _places(places: Any, grid: Grid | None) -> Any:
-    """A regions file read into :class:`igprm.regions.Regions` (on ``grid`` when given);
-    Regions, a mapping name -> aliases or None as they are."""
-    import os
+    """A mapping name -> aliases as it is (it only names places for the reader); a regions
+    file or :class:`igprm.regions.Regions` through :func:`igprm.regions.as_regions` (on
+    ``grid`` when given)."""
+    if isinstance(places, Mapping):
+        return places
+    from igprm.regions import as_regions
 
-    if isinstance(places, (str, os.PathLike)):
-        from igprm.regions import load_regions
-
-        return load_regions(places, grid)
-    return places
+    return as_regions(places, grid)

@@ -16,7 +16,7 @@ from typing import Any, Mapping
 
 import yaml
 
-from igprm.errors import RegionError
+from igprm.errors import ParameterError, RegionError
 from igprm.grid import Grid
 from igprm.regions.model import Regions
 from igprm.regions.raster import LABELS_SUFFIX, load_keepout_regions, load_label_regions, read_yaml
@@ -38,6 +38,23 @@ def _read_json(path: Path) -> Any:
     from igprm.mapio import read_document
 
     return read_document(path, "json", RegionError, "the GeoJSON file", "GeoJSON")
+
+
+def as_regions(regions: Any, grid: Grid | None = None) -> Regions | None:
+    """:class:`Regions` from a regions file (:func:`load_regions`) or a Regions object, checked
+    to lie on ``grid`` when one is given; None stays None.
+
+    Raises:
+        RegionError: a bad file or a region off the map.
+        ParameterError: an object of another type.
+    """
+    if regions is None:
+        return None
+    if isinstance(regions, (str, os.PathLike)):
+        return load_regions(regions, grid)
+    if isinstance(regions, Regions):
+        return regions.check_on(grid) if grid is not None else regions
+    raise ParameterError(f"regions must be a regions file or igprm.regions.Regions, got {type(regions).__name__}")
 
 
 def load_regions(path: PathLike, grid: Grid | None = None) -> Regions:
