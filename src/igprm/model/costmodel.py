@@ -445,9 +445,9 @@ class CostModel:
             raise ModelError(f"predict_batch got {len(grids)} grids but {len(instructions)} instructions")
         from igprm.costs import make_request
 
-        source = self.conditioning(conditioning)
+        conditioned = self.conditioning(conditioning)
         maps = [self._map_input(g) for g in grids]
-        emb = source.vectors(self, [make_request(t) for t in instructions])
+        emb = conditioned.vectors(self, [make_request(t) for t in instructions])
         out: list[np.ndarray | None] = [None] * len(maps)
         groups: dict[tuple[int, ...], list[int]] = {}
         for i, m in enumerate(maps):
