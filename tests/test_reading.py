@@ -130,7 +130,7 @@ def test_evidence_and_confidence() -> None:
 def test_to_dict_has_exactly_the_design_keys() -> None:
     d = read("stay out of the kitchen, wheelchair").to_dict()
     assert set(d) == {"passage", "pace", "robot", "avoid", "via", "confidence", "evidence",
-                      "ambiguous", "unknown_places"}
+                      "ambiguous", "unknown_places", "not_understood", "clearance_m", "margins", "zones"}
     assert d["avoid"] == ["kitchen"] and d["robot"] == "wheeled"
     assert reading_code(d).sum() == 3.0  # usable as the building model's conditioning code
 

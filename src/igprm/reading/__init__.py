@@ -18,7 +18,9 @@ from __future__ import annotations
 
 from igprm.lazy import lazy_getattr
 from igprm.reading.fields import (
+    CAREFUL_ZONE_SPEED,
     CODE_DIM,
+    CONSTRAINT_FIELDS,
     FIELD_VALUES,
     FIELDS,
     INTENT_READINGS,
@@ -27,6 +29,7 @@ from igprm.reading.fields import (
     parse_reading_key,
     reading_code,
     reading_key,
+    Zone,
 )
 
 _LAZY = {
@@ -38,6 +41,6 @@ __getattr__ = lazy_getattr(__name__, _LAZY, globals())
 
 __all__ = [
     "CODE_DIM", "FIELDS", "FIELD_VALUES", "INTENT_READINGS", "NULL_RULES", "PAPER_ENVS",
-    "PLACE_FIELDS", "Reading", "all_reading_keys", "intent_of",
+    "PLACE_FIELDS", "Reading", "Zone", "CONSTRAINT_FIELDS", "CAREFUL_ZONE_SPEED", "all_reading_keys", "intent_of",
     "parse_reading_key", "read", "read_many", "reading_code", "reading_key",
 ]

@@ -10,6 +10,7 @@ only, so any layer (cost models, environments, the planner) may import it.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from itertools import product
 from typing import Any, Mapping
 
@@ -26,6 +27,10 @@ FIELD_VALUES: dict[str, tuple[str, ...]] = {
 FIELDS: tuple[str, ...] = tuple(FIELD_VALUES)
 #: The place fields (lists of names).
 PLACE_FIELDS: tuple[str, ...] = ("avoid", "via")
+#: Issue 23's constraint fields: the route's clearance, per-place margins, place-scoped manners.
+CONSTRAINT_FIELDS: tuple[str, ...] = ("clearance_m", "margins", "zones")
+#: Pace of a slowing zone said without a number, in percent of the robot's maximum speed.
+CAREFUL_ZONE_SPEED: float = 50.0
 #: Length of :func:`reading_code`: one slot per (field, value), plus one "not said" slot per field.
 CODE_DIM: int = sum(len(v) + 1 for v in FIELD_VALUES.values())
 
@@ -96,3 +101,30 @@ INTENT_READINGS: dict[str, dict[str, dict[str, str]]] = {
         "legged_rapid": {"robot": "legged", "pace": "rapid"},
     },
 }
+
+
+@dataclass(frozen=True)
+class Zone:
+    """A manner scoped to one place ("slow down in the kitchen", "half speed near the dock"),
+    or to the whole route when ``place`` is None ("no faster than 0.3 m/s").
+
+    Attributes:
+        place: canonical place name (a regions file's name), or None for the whole route.
+        pace: "careful" | "rapid" | None.
+        speed: the speed limit inside the zone in percent of the robot's maximum, in
+            (0, 100]; None when no limit is said (a careful zone without a number is
+            :data:`CAREFUL_ZONE_SPEED`).
+    """
+
+    place: str | None = None
+    pace: str | None = None
+    speed: float | None = None
+
+    def __post_init__(self) -> None:
+        check_field("pace", self.pace)
+        if self.speed is not None and not 0.0 < float(self.speed) <= 100.0:
+            raise InstructionError(f"a zone's speed is a percent of the maximum in (0, 100], got {self.speed!r}")
+
+    def to_dict(self) -> dict[str, Any]:
+        """``{"place", "pace", "speed"}``."""
+        return {"place": self.place, "pace": self.pace, "speed": self.speed}

@@ -27,7 +27,7 @@ from typing import Any, Iterable
 from igprm.errors import InstructionError
 from igprm.instructions.text import check_instruction
 from igprm.reading import grammar as g
-from igprm.reading.fields import FIELD_VALUES, FIELDS
+from igprm.reading.fields import FIELD_VALUES, FIELDS, Zone
 from igprm.reading.clauses import Item, clauses_of, has_cue, imperative, items_of
 from igprm.reading.lexicon import TYPO_FACTOR, Entry, lookup
 from igprm.reading.places import MAX_NAME_WORDS, PlaceTable, place_table
@@ -59,6 +59,15 @@ class Reading:
         ambiguous: fields said both ways ("take the narrow gaps, stay in wide corridors").
         unknown_places: place spans said but not among the known places.
         place_spans: the raw spans that name places, in order.
+        clearance_m: the margin from obstacles the whole route should keep, in metres, or
+            None ("keep a metre from the walls").
+        margins: place -> metres to keep from it ("two metres clear of the server room");
+            a place with a margin is also in ``avoid``.
+        zones: manners scoped to a place or to the whole route (:class:`~igprm.reading.fields.Zone`).
+        not_understood: the clauses of the sentence the reader could not read into any field
+            (their texts, in order); pleasantries and filler are never listed.
+        about_route: whether some clause of the sentence is about the route at all (a
+            sentence that is not is refused by the gate, :mod:`igprm.costs.gating`).
     """
 
     text: str
@@ -72,19 +81,27 @@ class Reading:
     ambiguous: tuple[str, ...] = ()
     unknown_places: tuple[str, ...] = ()
     place_spans: tuple[str, ...] = ()
+    clearance_m: float | None = None
+    margins: dict[str, float] = dc_field(default_factory=dict)
+    zones: tuple[Zone, ...] = ()
+    not_understood: tuple[str, ...] = ()
+    about_route: bool = True
 
     def fields(self) -> dict[str, str | None]:
         """The categorical fields, ``{"passage", "pace", "robot"}``."""
         return {"passage": self.passage, "pace": self.pace, "robot": self.robot}
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready: passage, pace, robot, avoid, via, confidence, evidence, ambiguous,
-        unknown_places."""
+        """JSON-ready: passage, pace, robot, avoid, via, clearance_m, margins, zones,
+        confidence, evidence, ambiguous, unknown_places, not_understood."""
         return {"passage": self.passage, "pace": self.pace, "robot": self.robot,
                 "avoid": list(self.avoid), "via": list(self.via),
+                "clearance_m": self.clearance_m, "margins": dict(self.margins),
+                "zones": [z.to_dict() for z in self.zones],
                 "confidence": dict(self.confidence),
                 "evidence": {k: list(v) for k, v in self.evidence.items()},
-                "ambiguous": list(self.ambiguous), "unknown_places": list(self.unknown_places)}
+                "ambiguous": list(self.ambiguous), "unknown_places": list(self.unknown_places),
+                "not_understood": list(self.not_understood)}
 
 
 @dataclass
