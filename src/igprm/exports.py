@@ -38,6 +38,13 @@ Nav2 cost mask (mode ``scale``, ``negate 0``)
     layer with ``trinary_costmap: false`` uses ``int(254 v / lethal_cost_threshold)`` below
     the threshold (0..251) and 254 at or above it (default threshold 100). 253 (inscribed)
     only comes from inflation; 255 (unknown) never occurs. See docs/nav2.md.
+
+Nav2 speed mask (:func:`write_speed_mask`, SpeedFilter type 1)
+    The same YAML and grey levels, the value ``v`` being a speed limit in percent of the
+    maximum (1..100) and 0 where there is none. Nav2's SpeedFilter reads ``v * multiplier +
+    base`` (CostmapFilterInfoServer: ``type: 1``, ``base: 0.0``, ``multiplier: 1.0``), 0 as
+    no limit and -1 (unknown) as invalid; :func:`load_nav2_mask` with ``kind="speed"``
+    decodes a mask the same way.
 """
 
 from __future__ import annotations
@@ -373,19 +380,90 @@ def write_nav2_mask(cost: Any, grid: Grid, yaml_path: PathLike) -> Path:
     return out
 
 
-def load_nav2_mask(yaml_path: PathLike) -> np.ndarray:
-    """float32 (H, W) cost in [0, 1] from a mask YAML, read as nav2_map_server reads it.
+#: Kinds of mask :func:`load_nav2_mask` decodes.
+MASK_KINDS: tuple[str, ...] = ("cost", "speed")
+#: Nav2 costmap filter types (nav2_costmap_2d/costmap_filters/filter_values.hpp).
+SPEED_FILTER_PERCENT, SPEED_FILTER_ABSOLUTE = 1, 2
+#: SpeedFilter: mask value 0 is "no limit", -1 (unknown) is refused; and the limit it
+#: publishes for "no limit" (nav2_msgs/SpeedLimit: 0 = no limit).
+SPEED_MASK_NO_LIMIT, SPEED_MASK_UNKNOWN, NO_SPEED_LIMIT = 0, -1, 0.0
 
-    ``cost = v / 100`` of the OccupancyGrid values (obstacles read 1.0; unknown cells, which
-    igprm's masks never contain, also read 1.0). Inverse of :func:`write_nav2_mask` within
-    0.01 on free cells. Raises MapError for unreadable or malformed files.
+
+def speed_limits_of(values: Any, *, base: float = 0.0, multiplier: float = 1.0,
+                    percentage: bool = True) -> np.ndarray:
+    """float32 speed limits Nav2's SpeedFilter decodes from OccupancyGrid mask values (int,
+    -1..100), with the CostmapFilterInfoServer's ``base`` and ``multiplier`` and its type
+    (``percentage``: type 1, percent of the maximum; else type 2, m/s).
+
+    Value 0 -> :data:`NO_SPEED_LIMIT` (0.0: no limit); -1 (unknown, which the filter
+    reports as invalid and ignores) -> NaN; else ``v * multiplier + base``, and a limit
+    out of [0, 100] percent (type 1) or below 0 m/s (type 2) -> 0.0, no limit, as the
+    filter does (nav2_costmap_2d/plugins/costmap_filters/speed_filter.cpp,
+    ``getSpeedLimitAtPose``)."""
+    v = np.asarray(values)
+    if not np.issubdtype(v.dtype, np.integer):
+        raise MapError(f"OccupancyGrid values must be integers, got dtype {v.dtype}")
+    limit = v.astype(np.float64) * float(multiplier) + float(base)
+    bad = (limit < 0.0) | (limit > 100.0) if percentage else limit < 0.0
+    limit = np.where(bad, NO_SPEED_LIMIT, limit)
+    limit = np.where(v == SPEED_MASK_NO_LIMIT, NO_SPEED_LIMIT, limit)
+    return np.where(v == SPEED_MASK_UNKNOWN, np.nan, limit).astype(np.float32)
+
+
+def load_nav2_mask(yaml_path: PathLike, kind: str = "cost", *, base: float = 0.0, multiplier: float = 1.0,
+                   percentage: bool = True) -> np.ndarray:
+    """float32 (H, W) from a mask YAML, read as nav2_map_server reads it.
+
+    ``kind="cost"`` (default): ``cost = v / 100`` of the OccupancyGrid values (obstacles
+    read 1.0; unknown cells, which igprm's masks never contain, also read 1.0); inverse of
+    :func:`write_nav2_mask` within 0.01 on free cells.
+
+    ``kind="speed"``: the speed limits Nav2's SpeedFilter takes from the mask
+    (:func:`speed_limits_of` with ``base``, ``multiplier`` and ``percentage``, the
+    CostmapFilterInfoServer's parameters: type 1, base 0, multiplier 1 for the masks
+    :func:`write_speed_mask` writes): percent of the maximum speed, 0.0 = no limit.
+
+    Raises MapError for unreadable or malformed files, ParameterError for an unknown kind.
     """
+    if kind not in MASK_KINDS:
+        raise ParameterError(f"unknown mask kind {kind!r}; expected one of {', '.join(MASK_KINDS)}")
     values, meta = read_map_values(Path(yaml_path))
+    if kind == "speed":
+        return speed_limits_of(values, base=base, multiplier=multiplier, percentage=percentage)
     unknown = values < 0
     if unknown.any():
         logger.warning("%s: %d unknown cell(s) read as cost 1", yaml_path, int(unknown.sum()))
     cost = np.where(unknown, 100, values).astype(np.float32) / 100.0
     return cost
+
+
+def write_speed_mask(yaml_path: PathLike, grid: Grid, percent: Any) -> Path:
+    """Write a Nav2 SpeedFilter mask (filter type 1, percent): ``yaml_path`` and a PGM beside it.
+
+    ``percent``: int (H, W) of ``grid``'s shape, the speed limit of each cell in percent of
+    the maximum, 1..100, and 0 where there is no limit. The cell's OccupancyGrid value is
+    the percent itself (the PGM grey level of :func:`mask_values_to_pixels`, the YAML of
+    :func:`write_nav2_mask`: mode scale, thresholds 0.001 / 0.999, which map_server reads
+    back exactly), so with a CostmapFilterInfoServer of ``type: 1``, ``base: 0.0``,
+    ``multiplier: 1.0`` Nav2 limits the speed to the written percent and lifts the limit on
+    0 (docs/nav2.md). :func:`load_nav2_mask` with ``kind="speed"`` reads it back.
+
+    Returns:
+        The YAML path.
+    """
+    if not isinstance(grid, Grid):
+        raise MapError(f"grid must be an igprm Grid, got {type(grid).__name__}")
+    out = Path(yaml_path)
+    if out.suffix.lower() not in (".yaml", ".yml"):
+        raise ParameterError(f"yaml_path must end in .yaml or .yml, got {out}")
+    v = np.asarray(percent)
+    if v.shape != grid.shape:
+        raise MapError(f"speed mask has shape {v.shape}, the map has shape {grid.shape}")
+    if not np.issubdtype(v.dtype, np.integer) or (v.size and (v.min() < 0 or v.max() > 100)):
+        raise MapError("speed mask values must be whole percents 0..100 (0 = no limit)")
+    image_path = _write_mask(out, mask_values_to_pixels(v.astype(np.int64)), grid)
+    logger.info("wrote Nav2 speed mask %s + %s (%d limited cells)", out, image_path.name, int((v > 0).sum()))
+    return out
 
 
 # ---------------------------------------------------------------------- named regions

@@ -97,6 +97,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("plan", help="plan a path on a map that honours an instruction")
     add_map_arguments(p)
     add_output_arguments(p)
+    p.add_argument("--speed-mask", metavar="OUT.yaml",
+                   help="write the sentence's speed zones (and, for a careful route, the cells near obstacles) "
+                        "as a Nav2 SpeedFilter mask (YAML + PGM, filter type 1: percent, 0 = no limit; "
+                        "docs/nav2.md)")
     p.set_defaults(func=run)
 
 
@@ -109,7 +113,7 @@ def check_output_arguments(args: argparse.Namespace) -> None:
         path_format(args.out, args.format)
     elif args.format:
         raise ParameterError("--format applies to --out; give --out FILE as well")
-    for flag in ("nav2_mask", "keepout"):
+    for flag in ("nav2_mask", "keepout", "speed_mask"):
         value = getattr(args, flag, None)
         if value and not str(value).lower().endswith((".yaml", ".yml")):
             raise ParameterError(f"--{flag.replace('_', '-')} must name a .yaml file, got {value!r}")
@@ -161,7 +165,8 @@ def report(result: Any, args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     written = write_outputs(result, out=args.out, format=args.format, nav2_mask=args.nav2_mask, plot=args.plot,
                             keepout=getattr(args, "keepout", None),
-                            regions_geojson=getattr(args, "regions_geojson", None))
+                            regions_geojson=getattr(args, "regions_geojson", None),
+                            speed_mask=getattr(args, "speed_mask", None))
     graph = None
     if getattr(args, "route_graph", None):
         from igprm.integrations.nav2_route import export_route_graph

@@ -13,6 +13,7 @@ from __future__ import annotations
 import logging
 import os
 import time
+from dataclasses import replace
 from typing import Any, Mapping
 
 import numpy as np
@@ -23,6 +24,8 @@ from igprm.dropin.layers import with_layers
 from igprm.dropin.options import PlanOptions
 from igprm.costs.network import ModelRef
 from igprm.costs.places import PlaceRequest
+from igprm.costs.request import Request
+from igprm.dropin.constraints import Constraints, constraint_layout, zone_cost
 from igprm.dropin.places import blocked_grid, layout
 from igprm.dropin.prepared import MapRoadmap
 from igprm.dropin.result import MapPlanResult
@@ -130,7 +133,10 @@ def prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, model
     timings = {"load_ms": load_ms + (time.perf_counter() - t) * 1e3}
 
     request = None
-    if instruction is not None:
+    if isinstance(instruction, Request):  # read already (a caller's own Reading): used as it is
+        request = replace(instruction, regions=place_set, layers=tuple(sorted(grid.layers)),
+                          force=opts.force or instruction.force)
+    elif instruction is not None:
         t = time.perf_counter()
         request = make_request(instruction, regions=place_set, layers=grid.layers, force=opts.force)
         timings["read_ms"] = (time.perf_counter() - t) * 1e3
@@ -140,6 +146,11 @@ def prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, model
         verdict = source.gate(request)
         timings["relevance_ms"] = (time.perf_counter() - t) * 1e3
     places = verdict.places if verdict is not None else PlaceRequest()
+    said = Constraints.of(request.reading, place_set) if request is not None else None
+    if said is not None and said.empty:
+        said = None
+    if said is not None and set(said.margins) - set(places.avoid):  # a place with a margin is avoided
+        places = replace(places, avoid=places.avoid + tuple(n for n in said.margins if n not in places.avoid))
     scale = opts.scale if opts.scale is not None else (source.scale if request is not None else None)
 
     t = time.perf_counter()
@@ -159,16 +170,31 @@ def prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, model
         timings["interpret_ms"] = (time.perf_counter() - t) * 1e3
 
     t = time.perf_counter()
-    layout_ = layout(places, place_set, grid) if not places.empty else None
+    layout_ = layout(places, place_set, grid, said.margins if said else None) if not places.empty else None
     plan_grid, plan_working = grid, working
-    if layout_ is not None and layout_.request.avoid:
-        avoid = layout_.avoid_mask()
+    avoid = layout_.avoid_mask() if layout_ is not None else None
+    bound = constraint_layout(said, grid, place_set, avoid) if said is not None else None
+    block = avoid
+    if avoid is not None:
         avoid_w = cost_to_working(avoid.astype(np.float32), rs)
         if work_cost is not None:
             work_cost = np.maximum(work_cost, avoid_w)  # composed cost: 1 in avoided regions
-        plan_grid = blocked_grid(grid, avoid)
+    if bound is not None:
+        extra = zone_cost(bound, grid.layers)  # careful zones: the careful rule inside the place
+        if extra is not None:
+            extra_w = cost_to_working(extra, rs)
+            work_cost = extra_w if work_cost is None else np.maximum(work_cost, extra_w)
+        if bound.band is not None:  # the clearance: a hard constraint, the band blocked
+            blocked_w = working.occupancy | (cost_to_working(bound.band.astype(np.float32), rs) > 0)
+            if (blocked_w | (avoid_w > 0 if avoid is not None else False)).all():
+                bound.hard = False  # no free cell keeps it: penalised at every query (a note says so)
+            else:
+                block = bound.band if block is None else block | bound.band
+    if block is not None:
+        block_w = cost_to_working(block.astype(np.float32), rs)
+        plan_grid = blocked_grid(grid, block)
         # the working map of the blocked map: the any-cell rule of resample_grid is the block max
-        plan_working = Grid(working.occupancy | (avoid_w > 0), working.resolution, working.origin,
+        plan_working = Grid(working.occupancy | (block_w > 0), working.resolution, working.origin,
                             layers=dict(working.layers))
     timings["places_ms"] = (time.perf_counter() - t) * 1e3
 
@@ -193,7 +219,7 @@ def prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, model
                       seed=opts.seed, nodes=int(n) if roadmap is not None else 0, timings=timings,
                       working=plan_working, interpretation=interpretation, places=layout_, regions=place_set,
                       base_grid=grid if plan_grid is not grid else None, refine=opts.refine,
-                      notes=list(verdict.notes) if verdict is not None else [])
+                      notes=list(verdict.notes) if verdict is not None else [], constraints=bound)
 
 
 def plan_on_map(map_path_or_grid: Any, start: Any, goal: Any, instruction: str | None = None, *,

@@ -9,9 +9,13 @@ from typing import Any
 
 def write_outputs(result: Any, *, out: str | None = None, format: str | None = None,
                   nav2_mask: str | None = None, plot: str | None = None, keepout: str | None = None,
-                  regions_geojson: str | None = None) -> dict[str, str]:
+                  regions_geojson: str | None = None, speed_mask: str | None = None) -> dict[str, str]:
     """Write the files that were asked for; returns {"path"|"nav2_mask"|"keepout"|
-    "regions_geojson"|"plot": file}. The path file is skipped when there is no path.
+    "regions_geojson"|"speed_mask"|"plot": file}. The path file is skipped when there is no path.
+
+    ``speed_mask``: the sentence's speed zones (and, for a careful route, the cells near
+    obstacles) as a Nav2 SpeedFilter mask, percent, 0 = no limit
+    (:func:`igprm.dropin.constraints.speed_limits`, :func:`igprm.exports.write_speed_mask`).
 
     ``nav2_mask``: the composed cost (learned cost, avoided regions at 1) as a Nav2
     costmap-filter mask; ``keepout``: the avoided regions as a Nav2 keepout filter mask;
@@ -30,6 +34,8 @@ def write_outputs(result: Any, *, out: str | None = None, format: str | None = N
             raise ParameterError("--nav2-mask needs a cost map: give --instruction or --cost")
         written["nav2_mask"] = str(write_nav2_mask(cost, result.grid, nav2_mask))
     regions = getattr(result.roadmap, "regions", None)
+    if speed_mask:
+        written["speed_mask"] = str(write_speed_limits(result, speed_mask))
     if (keepout or regions_geojson) and regions is None:
         raise ParameterError("--keepout and --regions-geojson need a regions file (--regions FILE)")
     if keepout:
@@ -51,6 +57,24 @@ def write_outputs(result: Any, *, out: str | None = None, format: str | None = N
     if plot:
         written["plot"] = str(plot_result(result, plot))
     return written
+
+
+def write_speed_limits(result: Any, yaml_path: str) -> str:
+    """Write the Nav2 SpeedFilter mask of a plan's reading (its zones, and near obstacles
+    for a careful route) on the map as loaded; returns the YAML path."""
+    from igprm.dropin.constraints import Constraints, speed_limits
+    from igprm.exports import write_speed_mask
+    from igprm.reading.fields import Zone
+
+    reading = (result.interpretation or {}).get("reading") or {}
+    said = Constraints(zones=tuple(Zone(**z) for z in reading.get("zones") or ()),
+                       careful=reading.get("pace") == "careful")
+    bound = getattr(result.roadmap, "constraints", None)
+    if bound is not None:
+        said = Constraints(zones=bound.said.zones, careful=bound.said.careful or said.careful)
+    grid = result.grid
+    percent = speed_limits(grid, result.roadmap.regions, said.zones, said.careful)
+    return str(write_speed_mask(yaml_path, grid, percent))
 
 
 def place_panels(prepared: Any) -> list[dict[str, Any]]:

@@ -21,7 +21,7 @@ import itertools
 import logging
 import math
 from dataclasses import dataclass, field, replace
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -70,10 +70,17 @@ class PlaceLayout:
         return np.logical_or.reduce([self.masks[n] for n in self.request.avoid])
 
 
-def layout(request: PlaceRequest, regions: Any, grid: Grid) -> PlaceLayout:
-    """The masks and via points of ``request`` on ``grid`` (the original map)."""
+def layout(request: PlaceRequest, regions: Any, grid: Grid, margins: Mapping[str, float] | None = None
+           ) -> PlaceLayout:
+    """The masks and via points of ``request`` on ``grid`` (the original map); an avoided
+    place with a margin (metres, ``margins``) has its mask dilated by it
+    (:func:`igprm.dropin.constraints.margin_masks`)."""
     names = tuple(dict.fromkeys(request.avoid + request.via))
     masks = regions.masks(grid, names) if names else {}
+    if margins:
+        from igprm.dropin.constraints import margin_masks
+
+        masks = margin_masks(masks, {n: m for n, m in margins.items() if n in request.avoid}, grid.resolution)
     for name, mask in masks.items():
         if not mask.any():
             raise RegionError(f"region {name!r} covers no cell of the map")

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from igprm.costmap import check_cost_map
+from igprm.dropin.constraints import ConstraintLayout, band_penalty, measure
 from igprm.dropin.inputs import map_point
 from igprm.dropin.places import PlaceLayout, check_not_inside, order_via, penalised, summary
 from igprm.dropin.result import MapPlanResult
@@ -74,6 +75,9 @@ class MapRoadmap:
             paper's reproduction, which keeps raw roadmap paths).
         notes: plain sentences about how the request was read (a field the map cannot
             honour, a fallback taken).
+        constraints: the sentence's clearance, margins and zones on this map
+            (:class:`~igprm.dropin.constraints.ConstraintLayout`), or None. With a clearance
+            ``grid`` has the band blocked; ends inside it join the rest over ``exempt``.
     """
 
     grid: Grid
@@ -97,6 +101,8 @@ class MapRoadmap:
     base_grid: Grid | None = None
     refine: bool = False
     notes: list[str] = field(default_factory=list)
+    constraints: ConstraintLayout | None = None
+    _relaxed_map: "MapRoadmap | None" = field(default=None, init=False, repr=False)
     _orig_maps: CollisionMaps | None = field(default=None, init=False, repr=False)
     _fallback: "MapRoadmap | None" = field(default=None, init=False, repr=False)
     _refiner: Any = field(default=None, init=False, repr=False)
@@ -147,12 +153,58 @@ class MapRoadmap:
         loaded = self.loaded_grid
         s = map_point(loaded, start, "start", pixels=use_pixels)
         g = map_point(loaded, goal, "goal", pixels=use_pixels)
-        if self.places is None or self.places.request.empty:
-            result = self._leg(s, g, coords)
-        else:
-            result = self._query_places(s, g, coords)
+        result = self._answer(s, g, coords)
         result.timings["query_ms"] = (time.perf_counter() - t0) * 1e3
         return result
+
+    def _answer(self, s: np.ndarray, g: np.ndarray, coords: str) -> MapPlanResult:
+        """The query on this map (places, then the clearance's fallback), measured against
+        the constraints (:func:`igprm.dropin.constraints.measure`)."""
+        bound = self.constraints
+        keeps = bound is None or bound.band is None or bound.hard
+        result = None
+        if keeps:
+            result = self._leg(s, g, coords) if self.places is None or self.places.request.empty else \
+                self._query_places(s, g, coords)
+        mode = "hard"
+        if bound is not None and bound.band is not None and (result is None or not result.success):
+            why = result.message if result is not None else "no free cell of the working map keeps it"
+            relaxed = self._relaxed()._answer(s, g, coords)
+            if relaxed.success or result is None:
+                result, mode = relaxed, "penalised"
+        if bound is not None:
+            result.constraints = measure(bound, result.path_pixels if result.success else None, mode)
+            if mode == "penalised" and result.success:
+                result.notes.append(
+                    f"the map is narrower than the clearance of {bound.clearance:g} m asked ({why}); the clearance "
+                    f"was penalised instead of kept: the path keeps {result.constraints['clearance_kept_m']:g} m "
+                    "at its narrowest")
+        return result
+
+    def _relaxed(self) -> "MapRoadmap":
+        """The same map with the clearance band unblocked and penalised
+        (:func:`~igprm.dropin.constraints.band_penalty`), avoided regions as they were,
+        grid A*."""
+        if self._relaxed_map is None:
+            from igprm.dropin.places import blocked_grid
+            from igprm.resample import cost_to_working
+
+            bound = self.constraints
+            assert bound is not None and bound.band is not None and bound.distance is not None
+            loaded = self.loaded_grid
+            avoid = self.places.avoid_mask() if self.places is not None else None
+            grid = blocked_grid(loaded, avoid) if avoid is not None else loaded
+            working = resample_grid(grid, self.resampling)
+            base = self.cost if self.cost is not None else np.zeros(working.shape, dtype=np.float32)
+            pen = cost_to_working(band_penalty(bound.distance, bound.band, bound.clearance), self.resampling)
+            self._relaxed_map = MapRoadmap(
+                grid=grid, resampling=self.resampling, cost=np.maximum(base, pen), roadmap=None, planner="astar",
+                map_hash=self.map_hash, instruction=self.instruction, model_name=self.model_name,
+                model_hash=self.model_hash, cost_source=self.cost_source, default_pixels=self.default_pixels,
+                seed=self.seed, timings=self.timings, working=working, interpretation=self.interpretation,
+                refine=self.refine, places=self.places, regions=self.regions,
+                base_grid=loaded if grid is not loaded else None, notes=self.notes)
+        return self._relaxed_map
 
     @property
     def loaded_grid(self) -> Grid:
@@ -180,8 +232,14 @@ class MapRoadmap:
         if not plan.success:
             return self._failure(s, g, coords, plan.message, plan)
         middle = self.resampling.to_original(plan.path)
-        path = dedupe_path(np.concatenate([pre[:-1], middle, post[::-1][1:]]))
-        path[0], path[-1] = s, g
+        exempt = self._exempt() is not None and (len(pre) > 1 or len(post) > 1)
+        if exempt:  # ends inside the clearance band: their stretches are kept out of the checks
+            core = middle.copy()
+            core[0], core[-1] = pre[-1], post[-1]
+            path = dedupe_path(core)
+        else:
+            path = dedupe_path(np.concatenate([pre[:-1], middle, post[::-1][1:]]))
+            path[0], path[-1] = s, g
         path, repaired = self._verify(path)
         if path is None:
             return self._failure(s, g, coords, f"no path: a segment collides with the original map after "
@@ -190,7 +248,16 @@ class MapRoadmap:
         cost_orig = self.cost_map() if self.planner != "prm" else None
         if self.refine:
             path = self._refined(path, cost_orig)
+        if exempt:
+            path = dedupe_path(np.concatenate([pre[:-1], path, post[::-1][1:]]))
+            path[0], path[-1] = s, g
         return self._success(path, s, g, coords, plan, repaired)
+
+    def _exempt(self) -> np.ndarray | None:
+        """The occupancy end-point joins may cross when the clearance band is blocked (None:
+        :attr:`grid`'s own)."""
+        bound = self.constraints
+        return bound.exempt if bound is not None and bound.band is not None and bound.hard else None
 
     def _refined(self, path: np.ndarray, cost_orig: np.ndarray | None) -> np.ndarray:
         """``path`` shortcut and smoothed on the original map under the same cost rule
@@ -307,8 +374,10 @@ class MapRoadmap:
             return w, p[None].copy()
         down = self.resampling.down
         radius = 4 * down + 2
+        exempt = self._exempt()
         while True:
-            found = grid_join(self.grid.occupancy, self.working.occupancy, self.resampling.down,
+            found = grid_join(self.grid.occupancy if exempt is None else exempt, self.working.occupancy,
+                              self.resampling.down,
                               self.resampling.up, p, radius)
             if found is not None:
                 cells, anchor_cell = found

@@ -56,6 +56,9 @@ class MapPlanResult:
             or None when the sentence names none.
         notes: plain sentences about the request (a field the map cannot honour, a
             fallback taken).
+        constraints: what the path did with the sentence's clearance, margins and zones
+            (:func:`igprm.dropin.constraints.measure`: ``clearance_kept_m``, ``closest_m``
+            and one entry per constraint with ``honoured``), or None when it says none.
     """
 
     success: bool
@@ -74,6 +77,7 @@ class MapPlanResult:
     interpretation: Any = None
     places: dict[str, Any] | None = None
     notes: list[str] = field(default_factory=list)
+    constraints: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
         self.notes = [*self.roadmap.notes, *self.notes]
@@ -82,6 +86,17 @@ class MapPlanResult:
     def grid(self) -> Grid:
         """The original map (as loaded, without blocked regions)."""
         return self.roadmap.loaded_grid
+
+    @property
+    def clearance_kept_m(self) -> float | None:
+        """The path's least clearance from obstacles in metres (samples every quarter cell,
+        the end stretches inside the band exempt), where the sentence says a clearance."""
+        return (self.constraints or {}).get("clearance_kept_m")
+
+    @property
+    def closest_m(self) -> dict[str, float]:
+        """{place: the path's closest approach in metres} for the places given a margin."""
+        return dict((self.constraints or {}).get("closest_m") or {})
 
     @property
     def cost_map(self) -> np.ndarray | None:
@@ -98,8 +113,10 @@ class MapPlanResult:
 
     def summary(self) -> dict[str, Any]:
         """A JSON-ready dict: success, message, path (world and pixels), lengths (``length``
-        in original-map pixels, ``length_m`` in metres), roadmap
-        size, working scale, timings."""
+        in original-map pixels, ``length_m`` in metres), roadmap size, working scale,
+        timings; ``clearance_kept_m`` (None unless a clearance is said), ``closest_m``
+        ({place: metres} for places with a margin) and ``constraints`` (each said
+        clearance, margin and zone with whether it was honoured)."""
         rm = self.roadmap
         return {
             "success": bool(self.success),
@@ -124,6 +141,9 @@ class MapPlanResult:
             "interpretation": self.interpretation,
             "reading": (self.interpretation or {}).get("reading"),
             "places": self.places,
+            "clearance_kept_m": self.clearance_kept_m,
+            "closest_m": self.closest_m,
+            "constraints": list((self.constraints or {}).get("constraints") or []),
             "notes": list(self.notes),
             "cost_source": rm.cost_source,
             "timings": {k: round(float(v), 3) for k, v in self.timings.items()},
