@@ -50,6 +50,8 @@ _LAZY = {
     "load_map_roadmap": "igprm.dropin",
     "write_path": "igprm.exports",
     "write_nav2_mask": "igprm.exports",
+    "load_nav2_mask": "igprm.exports",
+    "write_speed_mask": "igprm.exports",
     "export_route_graph": "igprm.integrations.nav2_route",
     "load_route_graph": "igprm.integrations.nav2_route",
     "Scene": "igprm.envs.base",
