@@ -220,7 +220,7 @@ def create_app(settings: Settings | None = None, *, engine_factory: EngineFactor
                         headers={"Content-Disposition": f'attachment; filename="regions-{regions_id}.geojson"'})
 
     @app.post("/api/plan")
-    async def plan(body: PlanBody) -> JSONResponse:
+    async def plan(body: PlanBody) -> Response:
         query = body.query()
         if body.regions is not None:
             found = await blocking(region_sets.get, body.regions)
@@ -228,8 +228,9 @@ def create_app(settings: Settings | None = None, *, engine_factory: EngineFactor
                 raise ApiError(422, "invalid_regions", f"regions {body.regions!r} belong to map {found.map_id!r}, "
                                                        f"not {body.map!r}")
             query = dataclasses.replace(query, regions=found.regions, regions_id=found.id)
-        # a JSONResponse skips FastAPI's recursive encoder: the roadmap lists are plain already
-        return JSONResponse(await blocking(engine.plan, query))
+        # rendered in the worker thread, the roadmap drawing's text spliced in (engine.plan_json):
+        # neither FastAPI's recursive encoder nor a json.dumps of ~80 kB on the event loop
+        return Response(await blocking(engine.plan_json, query), media_type="application/json")
 
     @app.get("/api/results/{result_id}/cost.png")
     async def result_cost(result_id: str) -> Response:

@@ -8,6 +8,7 @@ Everything here is blocking (torch, numpy, scipy); the app runs it in worker thr
 
 from __future__ import annotations
 
+import json
 import logging
 import threading
 import time
@@ -30,14 +31,27 @@ logger = logging.getLogger(__name__)
 EXAMPLES_PER_INTENT = 3
 #: Digits kept in drawn coordinates (pixels).
 DRAW_DIGITS = 2
+
+
+def dumps(value: Any) -> str:
+    """``value`` as compact JSON text, as Starlette's ``JSONResponse`` renders it (UTF-8,
+    no NaN or infinity)."""
+    return json.dumps(value, ensure_ascii=False, allow_nan=False, indent=None, separators=(",", ":"))
+
+
 @dataclass(frozen=True)
 class Prepared:
-    """A cached roadmap (:class:`~igprm.dropin.MapRoadmap`), its drawing JSON, and the
-    lock its queries take (they fill the roadmap's lazy lookup tables)."""
+    """A cached roadmap (:class:`~igprm.dropin.MapRoadmap`), its drawing JSON (the dict and
+    its text, rendered once: most of an answer's bytes, the same in every answer of this
+    roadmap), and the lock its queries take (they fill the roadmap's lazy lookup tables)."""
 
     roadmap: Any
     drawing: dict[str, Any]
     lock: threading.Lock = field(default_factory=threading.Lock, compare=False, repr=False)
+    drawing_text: str = field(init=False, compare=False, repr=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "drawing_text", dumps(self.drawing))
 
 
 @dataclass(frozen=True)
@@ -185,12 +199,30 @@ class PlanEngine:
         return prepared, hit, (time.perf_counter() - t) * 1e3
 
     def plan(self, query: PlanQuery) -> dict[str, Any]:
-        """Plan every instruction of ``query``; the JSON response of ``POST /api/plan``.
+        """Plan every instruction of ``query``; the JSON response of ``POST /api/plan`` as a
+        dict (:meth:`plan_json` gives it as the bytes the app sends).
 
         Raises:
             ApiError: 404 unknown map, 413 map above the cap, 422 bad points, instructions,
                 parameters or a refused instruction.
         """
+        head, results = self._plan(query)
+        server_ms = head.pop("server_ms")
+        return {**head, "results": [{**out, "roadmap": prepared.drawing} for out, prepared in results],
+                "server_ms": server_ms}
+
+    def plan_json(self, query: PlanQuery) -> bytes:
+        """:meth:`plan` rendered as UTF-8 JSON, each result's roadmap drawing spliced in from
+        its prepared text (rendering the drawing again would cost more than the query)."""
+        head, results = self._plan(query)
+        server_ms = head.pop("server_ms")
+        parts = [dumps(out)[:-1] + ',"roadmap":' + prepared.drawing_text + "}" for out, prepared in results]
+        return (dumps(head)[:-1] + ',"results":[' + ",".join(parts) + '],"server_ms":' + dumps(server_ms)
+                + "}").encode("utf-8")
+
+    def _plan(self, query: PlanQuery) -> tuple[dict[str, Any], list[tuple[dict[str, Any], Prepared]]]:
+        """(the answer without its results, with ``server_ms`` last; per instruction its
+        result JSON without the roadmap drawing, and its prepared roadmap)."""
         t0 = time.perf_counter()
         s = self.settings
         entry = self.maps.get(query.map_id)
@@ -221,10 +253,10 @@ class PlanEngine:
                 "coordinates": "pixels" if query.pixels else "world",
                 "start": {"pixels": start.tolist(), "world": grid.pixel_to_world(start).tolist()},
                 "goal": {"pixels": goal.tolist(), "world": grid.pixel_to_world(goal).tolist()},
-                "results": out, "server_ms": round((time.perf_counter() - t0) * 1e3, 3)}
+                "server_ms": round((time.perf_counter() - t0) * 1e3, 3)}, out
 
     def _plan_one(self, entry: MapEntry, text: str, model_name: str, query: PlanQuery,
-                  start: np.ndarray, goal: np.ndarray, index: int) -> dict[str, Any]:
+                  start: np.ndarray, goal: np.ndarray, index: int) -> tuple[dict[str, Any], Prepared]:
         try:
             prepared, hit, prep_ms = self.prepare(entry, text, model_name, query.nodes, query.seed, query.force,
                                                   query.regions, query.regions_id)
@@ -233,7 +265,7 @@ class PlanEngine:
         with prepared.lock:
             result = prepared.roadmap.query(start, goal, pixels=True)
         stored = self.results.add(entry.id, text, model_name, result)
-        return result_json(stored, prepared.drawing, hit=hit, prepare_ms=prep_ms)
+        return result_json(stored, None, hit=hit, prepare_ms=prep_ms), prepared
 
 
 def _thin(n: int, limit: int, seed: int = 0) -> np.ndarray:
@@ -261,10 +293,12 @@ def roadmap_json(map_roadmap: Any, max_edges: int) -> dict[str, Any]:
             "thinned": bool(len(node_idx) < len(pts) or len(edge_idx) < len(rm.edges))}
 
 
-def result_json(stored: StoredResult, drawing: dict[str, Any], *, hit: bool, prepare_ms: float) -> dict[str, Any]:
+def result_json(stored: StoredResult, drawing: dict[str, Any] | None, *, hit: bool,
+                prepare_ms: float) -> dict[str, Any]:
     """The JSON of one planned instruction (see docs/web.md); ``drawing`` is the
-    :func:`roadmap_json` of its roadmap (plain lists, added as they are); ``relevance`` is
-    the gate's verdict where it ran one (the interpretation's)."""
+    :func:`roadmap_json` of its roadmap (plain lists, added as they are; None: no
+    ``roadmap`` key, for a caller that splices in the drawing's text); ``relevance`` is the
+    gate's verdict where it ran one (the interpretation's)."""
     from igprm.support import to_jsonable
 
     result = stored.result
@@ -297,5 +331,6 @@ def result_json(stored: StoredResult, drawing: dict[str, Any], *, hit: bool, pre
         "cached": bool(hit),
         "timings": timings,
     })
-    out["roadmap"] = drawing
+    if drawing is not None:
+        out["roadmap"] = drawing
     return out
