@@ -198,3 +198,76 @@ def test_refine_path_is_deterministic_and_keeps_a_two_point_path():
     np.testing.assert_array_equal(a, b)
     two = np.array([[2.5, 2.5], [14.5, 2.5]])
     np.testing.assert_array_equal(refine_path(two, occ, None, smooth=True), two)
+
+
+@st.composite
+def segments_on_a_map(draw):
+    """(occupancy, cost, p0, p1): segments on a small random map, their end points often on
+    grid lines, cell centres or corners (where the closed-square contacts lie)."""
+    occ = draw(grid_strategy(min_size=4, max_size=12, max_density=0.4))
+    h, w = occ.shape
+    rng = np.random.default_rng(draw(st.integers(0, 10_000)))
+    n = draw(st.integers(1, 30))
+    pts = rng.uniform(0.0, 1.0, size=(2 * n, 2)) * [w, h]
+    snap = rng.integers(0, 4, size=(2 * n, 2))
+    pts = np.where(snap == 1, np.floor(pts), pts)                      # on a grid line
+    pts = np.where(snap == 2, np.floor(pts) + 0.5, pts)                # a cell centre
+    pts = np.minimum(pts, [w - 1e-6, h - 1e-6])
+    cost = (rng.random(occ.shape) ** 2).astype(np.float32)
+    return occ, cost, pts[:n], pts[n:]
+
+
+@settings(max_examples=150, deadline=None)
+@given(segments_on_a_map())
+def test_measure_free_equals_the_exact_test(case):
+    """measure() decides collisions from its one cell traversal (the exact break-point test
+    only near grid lines): the same answers as the exact test and the rational reference."""
+    from igprm.planning.collision import exact_free
+
+    occ, cost, p0, p1 = case
+    refiner = PathRefiner(occ, cost)
+    free, weight, _ = refiner.measure(p0, p1)
+    assert np.array_equal(free, exact_free(refiner.maps, p0, p1))
+    assert np.array_equal(free, [ref_segment_free(occ, a, b) for a, b in zip(p0, p1)])
+    assert np.allclose(weight, edge_weights(p0, p1, cost), rtol=1e-12, atol=1e-12)
+
+
+def _tries_one_by_one(refiner, base, shift, a, b, room, replaced):
+    """The tries of PathRefiner._tries tested one after another (the reference)."""
+    h, w = refiner.occupancy.shape
+    chosen = np.full((len(base), 2), np.nan)
+    todo = np.ones(len(base), dtype=bool)
+    shift = shift.copy()
+    for _ in range(3):
+        k = np.flatnonzero(todo)
+        if len(k) == 0:
+            break
+        q = base[k] + shift[k]
+        on_map = (q[:, 0] >= 0) & (q[:, 0] < w) & (q[:, 1] >= 0) & (q[:, 1] < h)
+        q = np.where(on_map[:, None], q, base[k])
+        old = [a[k], base[k], b[k]] if replaced else [a[k], b[k]]
+        ok = refiner._accept(old, [a[k], q, b[k]], room, on_map)
+        chosen[k[ok]] = q[ok]
+        todo[k[ok]] = False
+        shift[k] /= 2.0
+    return chosen
+
+
+@settings(max_examples=80, deadline=None)
+@given(planned(), st.floats(0.0, 3.0), st.booleans(), st.integers(0, 1000))
+def test_tries_measured_together_equal_tries_one_by_one(case, room0, replaced, seed):
+    """The smoothing measures a move's three tries in one call and spends the room try by
+    try: the same points accepted and the same room left as testing them in turn."""
+    occ, cost, path = case
+    refiner = PathRefiner(occ, cost)
+    rng = np.random.default_rng(seed)
+    k = np.arange(1, len(path) - 1, 2)
+    a, base, b = path[k - 1], path[k], path[k + 1]
+    if not replaced:
+        base = a + rng.uniform(0.2, 0.8, size=(len(k), 1)) * (b - a)
+    shift = rng.normal(0.0, 1.5, size=base.shape)
+    room_a, room_b = [room0], [room0]
+    together = refiner._tries(base, shift, a, b, room_a, replaced)
+    one_by_one = _tries_one_by_one(refiner, base, shift, a, b, room_b, replaced)
+    assert np.array_equal(together, one_by_one, equal_nan=True)
+    assert room_a == room_b

@@ -83,6 +83,9 @@ class PathRefiner:
                                                                 quick=False)
         self._integral: np.ndarray | None = None
         self._low: np.ndarray | None = None
+        h, w = self.occupancy.shape
+        self._top = np.array([w - 1e-9, h - 1e-9])               # the clip of points onto the map
+        self._occ_flat = self.occupancy.ravel().astype(np.float64)   # obstacle cells as 1.0
 
     # ------------------------------------------------------------------ segment tests
     def measure(self, p0: np.ndarray, p1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -93,15 +96,23 @@ class PathRefiner:
         p1 = np.asarray(p1, dtype=np.float64).reshape(-1, 2)
         if len(p0) == 0:
             return np.zeros(0, dtype=bool), np.zeros(0), np.zeros(0)
-        free = exact_free(self.maps, p0, p1)
         d = p1 - p0
         length = np.hypot(d[:, 0], d[:, 1])
         if self._coster is None:
-            return free, length, np.zeros(len(p0))
+            return exact_free(self.maps, p0, p1), length, np.zeros(len(p0))
         h, w = self.occupancy.shape
-        q0 = np.clip(p0, 0.0, [w - 1e-9, h - 1e-9])
-        q1 = np.clip(p1, 0.0, [w - 1e-9, h - 1e-9])
-        parts = pieces(q0, q1, (h, w))
+        q0 = np.clip(p0, 0.0, self._top)
+        q1 = np.clip(p1, 0.0, self._top)
+        # One cell traversal for the weight and the collision test (as
+        # roadmap.free_and_weights): a segment is free when none of the cells it passes is an
+        # obstacle, except where an end point or crossing lies within GRID_EPS of a grid line
+        # or corner (a closed-square contact the cells can miss; a clipped end point is one),
+        # where the exact break-point test decides. Equal to exact_free (tested).
+        parts = pieces(q0, q1, (h, w), near_grid=True)
+        free = np.bincount(parts.seg, weights=self._occ_flat.take(parts.cells), minlength=len(p0)) == 0
+        exact = np.flatnonzero(parts.near_grid)
+        if len(exact):
+            free[exact] = exact_free(self.maps, p0[exact], p1[exact])
         weight = (self.floor + self._coster.base) * length + self._coster.extra(parts)
         vals = self._coster.flat.take(parts.cells)
         if parts.keep is not None:
@@ -254,28 +265,31 @@ class PathRefiner:
         much the path's cost may still rise), within that room: every move that does not
         raise the cost, then the others in order while their rises fit (moves tested
         together share no segment, so their changes add up); ``room`` is updated."""
-        o, n = np.stack(old), np.stack(new)                # (K, C, 2)
-        c = o.shape[1]
+        ok, rise = self._judge(old, new, valid)
+        return ok if room is None else _spend(ok, rise, room)
+
+    def _judge(self, old: list[np.ndarray], new: list[np.ndarray], valid: np.ndarray | None = None
+               ) -> tuple[np.ndarray, np.ndarray]:
+        """(ok, rise), bool and float64 (T * C,): :meth:`_accept`'s tests without the room,
+        and each move's weight rise, for T tries of C moves measured in one call: ``old``
+        polylines of points (C, 2) each, ``new`` ones of points (T * C, 2) each (try-major:
+        try t's moves at t * C .. t * C + C - 1, all replacing the same ``old``); ``valid``:
+        bool (T * C,) or None. A move's figures do not depend on the others measured with
+        it, so testing tries together gives what testing them one after another gives."""
+        o, n = np.stack(old), np.stack(new)                # (K, C, 2), (K', T * C, 2)
+        c, tc = o.shape[1], n.shape[1]
         split = (len(o) - 1) * c
         f, wt, pk = self.measure(np.concatenate([o[:-1].reshape(-1, 2), n[:-1].reshape(-1, 2)]),
                                  np.concatenate([o[1:].reshape(-1, 2), n[1:].reshape(-1, 2)]))
-        wo, po = wt[:split].reshape(-1, c), pk[:split].reshape(-1, c)
-        fn, wn, pn = f[split:].reshape(-1, c), wt[split:].reshape(-1, c), pk[split:].reshape(-1, c)
-        w_old, w_new = wo.sum(0), wn.sum(0)
-        ok = fn.all(0) & (pn.max(0) <= po.max(0)) & (w_new <= (1.0 + SMOOTH_SLACK) * w_old)
+        w_old, p_old = wt[:split].reshape(-1, c).sum(0), pk[:split].reshape(-1, c).max(0)
+        fn, wn, pn = f[split:].reshape(-1, tc), wt[split:].reshape(-1, tc), pk[split:].reshape(-1, tc)
+        if tc != c:
+            w_old, p_old = np.tile(w_old, tc // c), np.tile(p_old, tc // c)
+        w_new = wn.sum(0)
+        ok = fn.all(0) & (pn.max(0) <= p_old) & (w_new <= (1.0 + SMOOTH_SLACK) * w_old)
         if valid is not None:
             ok &= valid
-        if room is None:
-            return ok
-        rise = w_new - w_old
-        fall = ok & (rise <= 0)
-        left = room[0] - float(rise[fall].sum())
-        up = np.flatnonzero(ok & (rise > 0))
-        fits = np.cumsum(rise[up]) <= left
-        ok = fall
-        ok[up[fits]] = True
-        room[0] = left - float(rise[up[fits]].sum())
-        return ok
+        return ok, w_new - w_old
 
     def _nearest_obstacle(self, p: np.ndarray, reach: float) -> tuple[float, np.ndarray] | None:
         """(distance px, unit direction away) of the obstacle square nearest to ``p`` within
@@ -301,7 +315,6 @@ class PathRefiner:
         the checks allow (halving the push up to twice); odd and even waypoints in
         turn, so that the moves tested together share no segment."""
         out = pts.copy()
-        h, w = self.occupancy.shape
         for parity in (1, 2):
             ks, shifts = [], []
             for k in range(parity, len(out) - 1, 2):
@@ -311,22 +324,45 @@ class PathRefiner:
                     shifts.append(near[1] * (clearance - near[0]))
             if not ks:
                 continue
-            k_arr, shift = np.asarray(ks), np.asarray(shifts)
-            todo = np.ones(len(k_arr), dtype=bool)
-            for _ in range(_PUSH_TRIES):
-                idx = np.flatnonzero(todo)
-                if len(idx) == 0:
-                    break
-                kk = k_arr[idx]
-                cand = out[kk] + shift[idx]
-                on_map = (cand[:, 0] >= 0) & (cand[:, 0] < w) & (cand[:, 1] >= 0) & (cand[:, 1] < h)
-                cand = np.where(on_map[:, None], cand, out[kk])
-                ok = self._accept([out[kk - 1], out[kk], out[kk + 1]], [out[kk - 1], cand, out[kk + 1]], room,
-                                  on_map)
-                out[kk[ok]] = cand[ok]
-                todo[idx[ok]] = False
-                shift[idx] /= 2.0
+            k_arr = np.asarray(ks)
+            a, p, b = out[k_arr - 1], out[k_arr], out[k_arr + 1]
+            chosen = self._tries(p, np.asarray(shifts), a, b, room)
+            good = ~np.isnan(chosen[:, 0])
+            out[k_arr[good]] = chosen[good]
         return out
+
+    def _tries(self, base: np.ndarray, shift: np.ndarray, a: np.ndarray, b: np.ndarray,
+               room: list[float] | None, replaced: bool = True) -> np.ndarray:
+        """float64 (C, 2): for each of C moves of a point ``base[c]`` between ``a[c]`` and
+        ``b[c]`` by ``shift[c]`` (the shift halved after each refusal, :data:`_PUSH_TRIES`
+        tries), the first accepted point (NaN where none is). ``replaced``: the move
+        replaces ``a, base, b`` (a waypoint pushed); else it replaces the segment ``a, b``
+        (a bend added at ``base``). All tries are measured in one call; the room is then
+        spent try by try, moves in order, as testing the tries one after another would
+        spend it. Moves off the map are refused."""
+        h, w = self.occupancy.shape
+        c = len(base)
+        cands = []
+        for t in range(_PUSH_TRIES):
+            q = base + shift / 2.0 ** t
+            on_map = (q[:, 0] >= 0) & (q[:, 0] < w) & (q[:, 1] >= 0) & (q[:, 1] < h)
+            cands.append((np.where(on_map[:, None], q, base), on_map))
+        q_all = np.concatenate([q for q, _ in cands])
+        old = [a, base, b] if replaced else [a, b]
+        ok_all, rise_all = self._judge(old, [np.tile(a, (_PUSH_TRIES, 1)), q_all, np.tile(b, (_PUSH_TRIES, 1))],
+                                       np.concatenate([m for _, m in cands]))
+        chosen = np.full((c, 2), np.nan)
+        todo = np.ones(c, dtype=bool)
+        for t, (q, _) in enumerate(cands):
+            idx = np.flatnonzero(todo)
+            if len(idx) == 0:
+                break
+            ok = ok_all[t * c + idx]
+            if room is not None:
+                ok = _spend(ok, rise_all[t * c + idx], room)
+            chosen[idx[ok]] = q[idx[ok]]
+            todo[idx[ok]] = False
+        return chosen
 
     def _near_walls(self, points: np.ndarray, clearance: float) -> np.ndarray:
         """bool (K,): points whose cell has an obstacle cell within ``ceil(clearance) + 1``
@@ -376,20 +412,8 @@ class PathRefiner:
                 shifts.append(found[1] * (clearance - found[0]))
         if not segs:
             return pts
-        sg, base, shift = np.asarray(segs), np.asarray(cands), np.asarray(shifts)
-        chosen = np.full((len(sg), 2), np.nan)
-        todo = np.ones(len(sg), dtype=bool)
-        for _ in range(_PUSH_TRIES):
-            k = np.flatnonzero(todo)
-            if len(k) == 0:
-                break
-            q = base[k] + shift[k]
-            on_map = (q[:, 0] >= 0) & (q[:, 0] < w) & (q[:, 1] >= 0) & (q[:, 1] < h)
-            q = np.where(on_map[:, None], q, base[k])
-            ok = self._accept([p0[sg[k]], p1[sg[k]]], [p0[sg[k]], q, p1[sg[k]]], room, on_map)
-            chosen[k[ok]] = q[ok]
-            todo[k[ok]] = False
-            shift[k] /= 2.0
+        sg = np.asarray(segs)
+        chosen = self._tries(np.asarray(cands), np.asarray(shifts), p0[sg], p1[sg], room, replaced=False)
         good = ~np.isnan(chosen[:, 0])
         if not good.any():
             return pts
@@ -440,6 +464,20 @@ class PathRefiner:
                 pts = short
         log.debug("refined a %d-point path to %d points (smooth=%s)", len(path), len(pts), smooth)
         return pts
+
+
+def _spend(ok: np.ndarray, rise: np.ndarray, room: list[float]) -> np.ndarray:
+    """bool: of the moves ``ok`` allows (bool (C,)), every one whose weight ``rise`` (C,) is
+    not positive, then the others in order while their rises fit in ``room`` (a
+    one-element list, updated)."""
+    fall = ok & (rise <= 0)
+    left = room[0] - float(rise[fall].sum())
+    up = np.flatnonzero(ok & (rise > 0))
+    fits = np.cumsum(rise[up]) <= left
+    out = fall
+    out[up[fits]] = True
+    room[0] = left - float(rise[up[fits]].sum())
+    return out
 
 
 def _as_path(path: Any) -> np.ndarray:
