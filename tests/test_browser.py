@@ -142,8 +142,7 @@ def test_third_click_starts_over_and_walls_are_not_accepted(page: Any) -> None:
     assert "obstacle" in page.inner_text("#status")
 
 
-def test_refused_instruction_shows_closest_intents_and_plan_anyway(page: Any) -> None:
-    pytest.importorskip("igprm.understanding.relevance", reason="the relevance module is not installed yet")
+def test_refused_instruction_shows_the_reason_and_plans_anyway(page: Any) -> None:
     sc = scene()
     click_map(page, *sc.start.tolist())
     click_map(page, *sc.goal.tolist())
@@ -151,16 +150,16 @@ def test_refused_instruction_shows_closest_intents_and_plan_anyway(page: Any) ->
     page.click("#plan-btn")
     page.wait_for_selector("body[data-state=refused]", timeout=PLAN_TIMEOUT_MS)
     assert page.is_visible("#refusal")
-    assert page.inner_text("#refusal-intents").strip()
+    assert "lovely day" in page.inner_text("#refusal-clauses")
     page.click("#force-btn")
     page.wait_for_selector("body[data-state=planned]", timeout=PLAN_TIMEOUT_MS)
+    assert "nothing about the route" in page.inner_text("#refusal-message")
     result = page.evaluate("window.igprm.lastResult.results[0]")
-    assert result["relevance"]["verdict"] != "relevant"
-    assert "unrelated" in page.inner_text("#understood") or "ambiguous" in page.inner_text("#understood")
+    assert result["refusal"] is None and any("forced" in n for n in result["notes"])
+    assert "not understood" in page.inner_text("#understood")
 
 
 def test_a_refusal_replaces_the_previous_reading_and_path(page: Any) -> None:
-    pytest.importorskip("igprm.understanding.relevance", reason="the relevance module is not installed yet")
     sc = scene()
     click_map(page, *sc.start.tolist())
     click_map(page, *sc.goal.tolist())

@@ -5,6 +5,7 @@ named places, and the demo prints metres for map files."""
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import tomllib
@@ -66,7 +67,9 @@ def test_missing_optional_package_is_one_line_naming_the_extra(tmp_path):
     code = ("import sys; sys.modules['peft'] = None; from igprm.cli import main; "
             f"sys.exit(main(['plan', '--map', {str(tmp_path / 'm.yaml')!r}, '--model', 'indoor', "
             "'--instruction', 'aim for wider paths', '--start', '1,1', '--goal', '8,8']))")
-    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    # an empty cache, so that the prototype sentences must be embedded (with the adapter, which needs peft)
+    env = {**os.environ, "IGPRM_CACHE_DIR": str(tmp_path / "cache")}
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env=env)
     err = [line for line in run.stderr.splitlines() if line.startswith("igprm ")]
     assert run.returncode == 1, run.stderr[-2000:]
     assert err == ["igprm plan: error: the indoor model needs igprm[text]: pip install 'igprm[text]' (missing: peft)"]

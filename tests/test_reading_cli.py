@@ -38,7 +38,10 @@ def test_cli_building_json_equals_python_read(capsys: pytest.CaptureFixture) -> 
     payload = _last_json(capsys.readouterr().out)
     assert payload["accuracy"] is None
     assert [s["reading"] for s in payload["sentences"]] == [read(t).to_dict() for t in texts]
-    assert all(set(s) == {"text", "intent", "reading"} for s in payload["sentences"])
+    assert all(set(s) == {"text", "intent", "reading", "refusal"} for s in payload["sentences"])
+    assert [s["refusal"] for s in payload["sentences"]] == [None, "the sentence names places (kitchen); give a "
+                                                            "regions file (--regions FILE, regions=...) that "
+                                                            "defines them"]
     assert [s["intent"] for s in payload["sentences"]] == ["wide+careful+wheeled", "none"]  # the reading keys
 
 

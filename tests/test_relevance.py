@@ -24,7 +24,7 @@ from igprm.errors import (
     AmbiguousInstructionError,
     DatasetError,
     InstructionError,
-    IrrelevantInstructionError,
+    IrrelevantInstructionError, NotUnderstoodError,
     ModelError,
     ParameterError,
 )
@@ -328,18 +328,19 @@ def test_a_reader_without_calibration_is_calibrated_once_and_cached_on_disk(monk
 
 # ------------------------------------------------------------------ planning and the CLI
 def test_plan_on_map_refuses_an_unrelated_instruction_unless_forced(model):
+    """The planner's gate is the reader's (the same for every model); the embedding
+    relevance check informs and refuses nothing."""
     occ = room()
-    with pytest.raises(IrrelevantInstructionError, match="does not look like"):
+    with pytest.raises(NotUnderstoodError, match="nothing about the route"):
         plan_on_map(occ, (5.5, 5.5), (30.5, 30.5), "what's the weather like tomorrow", model=model, nodes=40)
     with pytest.raises(AmbiguousInstructionError):
         build_map_roadmap(occ, AMBIGUOUS["synthetic"], model=model, nodes=40)
     forced = plan_on_map(occ, (5.5, 5.5), (30.5, 30.5), "what's the weather like tomorrow", model=model,
                          nodes=40, force=True)
     assert forced.success
-    assert forced.interpretation["relevance"]["verdict"] == "unrelated"
-    # A sentence the structured reader reads needs no relevance verdict: it plans by its reading.
+    assert any("nothing about the route" in n and "forced" in n for n in forced.notes)
     ok = plan_on_map(occ, (5.5, 5.5), (30.5, 30.5), "keep to the broad corridors", model=model, nodes=40)
-    assert "relevance" not in ok.interpretation
+    assert "relevance" not in ok.interpretation and not any("forced" in n for n in ok.notes)
     assert ok.interpretation["reading"]["passage"] == "wide" and ok.interpretation["intent"] == "wide"
     assert ok.timings["relevance_ms"] >= 0
     # A cost map instead of an instruction is not judged.
@@ -354,10 +355,10 @@ def test_cli_plan_refuses_with_one_line_and_force_plans(tmp_path, capsys):
             "--goal", "30.5,30.5", "--nodes", "40", "--instruction", "asdf qwer"]
     assert main(argv) == 1
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "does not look like a planning instruction" in err
+    assert len(err.splitlines()) == 1 and "says nothing about the route: 'asdf qwer'" in err
     assert main(argv + ["--force", "--json"]) == 0
     summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-    assert summary["interpretation"]["relevance"]["verdict"] == "unrelated"
+    assert summary["refusal"] is None and any("forced" in n for n in summary["notes"])
 
 
 def test_cli_model_checkpoint_names_its_reader_and_the_library_refers_to_it(tmp_path, capsys):
@@ -372,10 +373,11 @@ def test_cli_model_checkpoint_names_its_reader_and_the_library_refers_to_it(tmp_
 def test_cli_interpret_shows_the_verdict(capsys):
     assert main(["interpret", "--model", "indoor", "--json", "robot dog, hurry up", "asdf qwer"]) == 0
     out = capsys.readouterr().out.strip().splitlines()
-    assert any(line.strip().startswith("relevant:") for line in out)
-    assert any(line.strip().startswith("unrelated:") for line in out)
+    assert any(line.strip().startswith("embedding relevance relevant:") for line in out)
+    assert any(line.strip().startswith("refused: the sentence says nothing about the route") for line in out)
     rows = json.loads(out[-1])["sentences"]
     assert [r["relevance"]["verdict"] for r in rows] == ["relevant", "unrelated"]
+    assert rows[0]["refusal"] is None and "asdf qwer" in rows[1]["refusal"]
 
 
 @pytest.mark.slow

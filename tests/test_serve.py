@@ -547,74 +547,35 @@ def test_settings_refuse_nonsense() -> None:
             Settings(**bad)
 
 
-# --------------------------------------------------------------------------- relevance plumbing
-@dataclass(frozen=True)
-class FakeRelevance:
-    text: str
-    verdict: str
-    closest_intents: tuple[str, ...] = ("wide", "narrow")
-
-    @property
-    def ok(self) -> bool:
-        return self.verdict == "relevant"
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"text": self.text, "env": "synthetic", "verdict": self.verdict, "score": 0.2, "threshold": 0.5,
-                "intent": "wide", "closest_intents": list(self.closest_intents),
-                "message": f"{self.text!r} does not look like a route instruction; closest: wide, narrow",
-                "ok": self.ok}
-
-    def summary(self) -> dict[str, Any]:
-        return {k: self.to_dict()[k] for k in ("verdict", "score", "threshold", "message")}
-
-
-def fake_check_relevance(text: str, model: Any, *, force: bool = False) -> FakeRelevance:
-    """The relevance check as the gate calls it: raises for "weather" sentences unless forced."""
-    from igprm.errors import IrrelevantInstructionError
-
-    rel = FakeRelevance(text, "unrelated" if "weather" in text else "relevant")
-    if not rel.ok and not force:
-        raise IrrelevantInstructionError(rel.to_dict()["message"], relevance=rel)
-    return rel
-
-
-def test_refused_instruction_is_422_with_closest_intents_and_force_plans_anyway(monkeypatch: Any) -> None:
-    import igprm.understanding.relevance as relevance
-
-    app = create_app(Settings(timeout_s=TEST_TIMEOUT_S))
-    monkeypatch.setattr(relevance, "check_relevance", fake_check_relevance)
-    with TestClient(app) as c:
-        body = error_of(c.post("/api/plan", json={**GOOD, "instruction": "what is the weather in Paris"}), 422,
-                        "instruction_refused")
-        assert body["closest_intents"] == ["wide", "narrow"] and body["verdict"] == "unrelated"
-        assert body["relevance"]["text"] == "what is the weather in Paris" and "closest" in body["detail"]
-        compare = {k: v for k, v in GOOD.items() if k != "instruction"}
-        refused = error_of(c.post("/api/plan", json={**compare, "instructions": ["go wide", "weather today?"]}), 422,
+# --------------------------------------------------------------------------- refusals
+def test_refused_instruction_is_422_naming_the_clause_once_and_force_plans_anyway(client: TestClient) -> None:
+    body = error_of(client.post("/api/plan", json={**GOOD, "instruction": "what is the weather in Paris"}), 422,
+                    "instruction_refused")
+    assert "nothing about the route" in body["detail"] and body["refusal"] == body["detail"]
+    assert body["clauses"] == ["what is the weather in Paris"] and body["detail"].count("weather") == 1
+    compare = {k: v for k, v in GOOD.items() if k != "instruction"}
+    refused = error_of(client.post("/api/plan", json={**compare, "instructions": ["go wide", "weather today?"]}),
+                       422, "instruction_refused")
+    assert refused["index"] == 1
+    unsupported = error_of(client.post("/api/plan", json={**GOOD, "instruction": "keep to the left side of the "
+                                                                                 "corridor"}), 422,
                            "instruction_refused")
-        assert refused["index"] == 1
-        forced = c.post("/api/plan", json={**GOOD, "instruction": "what is the weather in Paris", "force": True})
-        assert forced.status_code == 200, forced.text
-        r = forced.json()["results"][0]
-        assert r["relevance"]["verdict"] == "unrelated"
-        assert r["interpretation"]["relevance"]["verdict"] == "unrelated"
-        judged = c.post("/api/plan", json={**GOOD, "instruction": "hmm, well then"}).json()["results"][0]
-        assert judged["relevance"]["verdict"] == "relevant"
-        ok = c.post("/api/plan", json=GOOD).json()["results"][0]
-        assert ok["relevance"] is None  # read clearly by the structured reader: planned by its reading, unjudged
+    assert "could not understand 'keep to the left side of the corridor'" in unsupported["detail"]
+    forced = client.post("/api/plan", json={**GOOD, "instruction": "what is the weather in Paris", "force": True})
+    assert forced.status_code == 200, forced.text
+    r = forced.json()["results"][0]
+    assert r["refusal"] is None and any("nothing about the route" in n and "forced" in n for n in r["notes"])
+    assert r["reading"]["not_understood"] == ["what is the weather in Paris"]
+    ok = client.post("/api/plan", json=GOOD).json()["results"][0]
+    assert ok["refusal"] is None and ok["reading"]["passage"] == "wide" and ok["reading"]["not_understood"] == []
 
 
-def test_real_relevance_check_refuses_chit_chat(client: TestClient) -> None:
-    pytest.importorskip("igprm.understanding.relevance", reason="the relevance module is not installed yet")
-    body = error_of(client.post("/api/plan", json={**GOOD, "instruction": "what a lovely day, shall we have tea?"}),
-                    422, "instruction_refused")
-    assert body["closest_intents"] and set(body["closest_intents"]) <= {"narrow", "wide", "shortest"}
-    forced = client.post("/api/plan", json={**GOOD, "instruction": "what a lovely day, shall we have tea?",
-                                            "force": True})
-    assert forced.status_code == 200
-    assert forced.json()["results"][0]["relevance"]["verdict"] != "relevant"
-    good = client.post("/api/plan", json=GOOD).json()["results"][0]
-    # a sentence the structured reader reads clearly plans by its reading, unjudged
-    assert good["relevance"] is None and good["reading"]["passage"] == "wide"
+def test_the_verdict_is_the_same_for_every_model(client: TestClient) -> None:
+    for model in ("synthetic", "building"):
+        body = error_of(client.post("/api/plan", json={**GOOD, "model": model,
+                                                      "instruction": "what a lovely day, shall we have tea?"}),
+                        422, "instruction_refused")
+        assert "nothing about the route" in body["detail"]
 
 
 # --------------------------------------------------------------------------- building blocks

@@ -15,8 +15,10 @@ from igprm.errors import (
     IrrelevantInstructionError,
     MapError,
     ModelError,
+    NotUnderstoodError,
     ParameterError,
     PointError,
+    RefusedInstructionError,
     RegionError,
     RouteGraphError,
 )
@@ -62,7 +64,8 @@ _LAZY = {
 
 __all__ = [
     "AmbiguousInstructionError", "CostMapError", "DatasetError", "Grid", "IgprmError",
-    "InstructionError", "IrrelevantInstructionError", "MapError", "ModelError", "ParameterError",
+    "InstructionError", "IrrelevantInstructionError", "MapError", "ModelError", "NotUnderstoodError",
+    "ParameterError", "RefusedInstructionError",
     "PointError", "RegionError", "RouteGraphError", "__version__", *_LAZY,
 ]
 

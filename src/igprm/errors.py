@@ -50,7 +50,23 @@ class RouteGraphError(IgprmError):
     missing, duplicate or out-of-range id, an edge naming a missing node, a bad cost."""
 
 
-class IrrelevantInstructionError(InstructionError):
+class RefusedInstructionError(InstructionError):
+    """The gate refuses a readable sentence (:mod:`igprm.costs.gating`): it is not about the
+    route, part of it is not understood, or it asks for opposite things. ``--force`` /
+    ``force=True`` plans anyway with a note."""
+
+
+class NotUnderstoodError(RefusedInstructionError):
+    """A clause of the sentence that is about the route was not understood, or the sentence
+    says nothing about the route at all. The message names the clause; ``clauses`` holds
+    the clauses not understood."""
+
+    def __init__(self, message: str, clauses: tuple[str, ...] = ()) -> None:
+        super().__init__(message)
+        self.clauses = tuple(clauses)
+
+
+class IrrelevantInstructionError(RefusedInstructionError):
     """An instruction does not look like anything the model was trained on (its relevance
     score is below the calibrated threshold; see :mod:`igprm.understanding.relevance`).
     ``relevance`` holds the :class:`~igprm.understanding.relevance.Relevance` verdict."""
@@ -60,7 +76,7 @@ class IrrelevantInstructionError(InstructionError):
         self.relevance = relevance
 
 
-class AmbiguousInstructionError(InstructionError):
+class AmbiguousInstructionError(RefusedInstructionError):
     """An instruction asks for opposite intents at once ("take the wide and the narrow
     passages"). ``relevance`` holds the :class:`~igprm.understanding.relevance.Relevance`."""
 

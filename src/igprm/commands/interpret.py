@@ -15,13 +15,16 @@ sentence leaves unsaid (:func:`igprm.understanding.ensemble.paper_intent`); a re
 intent is the reading key, and a labelled file's keys are reading keys ("wide+careful").
 
 ``--file`` holds one sentence a line, or the JSON object ``{intent: [sentences]}`` that
-``igprm evaluate --instructions`` takes (then the accuracy is reported too). Each line also
-gives the relevance verdict (relevant, ambiguous or unrelated: see
-:mod:`igprm.understanding.relevance`). With ``--json`` the last line is ``{"sentences":
-[{"text", "intent", "probabilities", "reading", "intent_source", "embedding_intent",
-"nearest", "similarity", ..., "relevance": {"verdict", "score", "threshold", "message",
-...}}], "accuracy"}`` (accuracy null unless the file carries intents; for ``building`` each
-sentence is ``{"text", "intent", "reading"}``).
+``igprm evaluate --instructions`` takes (then the accuracy is reported too). Every sentence
+gets the planner's verdict, the same for every model (:func:`igprm.costs.gating.refusal`):
+``refusal`` is null when it would be planned, else the one-line reason (the clause not
+understood, the unknown place, the ambiguity). The paper models also report the embedding
+relevance score (:mod:`igprm.understanding.relevance`; informative, it refuses nothing).
+With ``--json`` the last line is ``{"sentences": [{"text", "intent", "probabilities",
+"reading", "refusal", "intent_source", "embedding_intent", "nearest", "similarity", ...,
+"relevance": {"verdict", "score", "threshold", "message", ...}}], "accuracy"}`` (accuracy
+null unless the file carries intents; for ``building`` each sentence is ``{"text",
+"intent", "reading", "refusal"}``).
 """
 
 from __future__ import annotations
@@ -112,7 +115,13 @@ def _reading_line(reading: object) -> str:
         line += f" (said both ways: {', '.join(reading.ambiguous)})"
     if reading.unknown_places:
         line += f"; unknown places: {', '.join(reading.unknown_places)}"
+    if reading.not_understood:
+        line += f"; not understood: {', '.join(map(repr, reading.not_understood))}"
     return line
+
+
+def _verdict_line(refusal: str | None) -> str:
+    return f"    refused: {refusal}" if refusal else "    planned as read"
 
 
 def _requests(texts: list[str], places: object | None) -> list:
@@ -131,16 +140,21 @@ def run_building(args: argparse.Namespace, texts: list[str], places: object | No
     expected = None
     if args.file:
         texts, expected = read_sentence_file(args.file, "building")
-    readings = [r.reading for r in _requests(texts, places)]
-    rows = [{"text": r.text, "intent": reading_key(r.fields()), "reading": r.to_dict()} for r in readings]
+    from igprm.costs.gating import refusal
+
+    requests = _requests(texts, places)
+    readings = [r.reading for r in requests]
+    rows = [{"text": q.text, "intent": reading_key(q.reading.fields()), "reading": q.reading.to_dict(),
+             "refusal": refusal(q)} for q in requests]
     accuracy = None
     if expected is not None:
         for row, want in zip(rows, expected):
             row["expected"] = want
         accuracy = round(sum(r["intent"] == r["expected"] for r in rows) / len(rows), 4)
-    for r in readings:
+    for r, row in zip(readings, rows):
         print(f"{r.text!r}")
         print(_reading_line(r))
+        print(_verdict_line(row["refusal"]))
     if accuracy is not None:
         print(f"accuracy {accuracy:.3f} over {len(rows)} sentences")
     if args.json:
@@ -152,6 +166,7 @@ def _paper_rows(args: argparse.Namespace, texts: list[str], places: object | Non
     """(rows, requests, env, embedder) of the paper's models: a bundled model or checkpoint
     interprets through its cost model (:meth:`igprm.CostModel.interpret`, the planner's
     interpretation); a reader file through its embedding reader."""
+    from igprm.costs.gating import refusal
     from igprm.understanding.relevance import assess_relevance
 
     requests = _requests(texts, places)
@@ -163,7 +178,7 @@ def _paper_rows(args: argparse.Namespace, texts: list[str], places: object | Non
         for req, r in zip(requests, reader.read([q.text for q in requests])):
             intent, probabilities, source = paper_intent(req.reading, reader.env, lambda _text, r=r: r)
             rows.append({**r.to_dict(), "intent": intent, "probabilities": probabilities, "intent_source": source,
-                         "embedding_intent": r.intent, "reading": req.reading.to_dict(),
+                         "embedding_intent": r.intent, "reading": req.reading.to_dict(), "refusal": refusal(req),
                          "relevance": assess_relevance(req.text, reader).to_dict()})
         return rows, requests, reader.env, reader.embedder_name
     from igprm.costs import LearnedCost
@@ -171,8 +186,8 @@ def _paper_rows(args: argparse.Namespace, texts: list[str], places: object | Non
 
     model, _ = resolve_model(args.model)
     source = LearnedCost(model)
-    rows = [{**source.interpretation(req), "relevance": assess_relevance(req.text, model).to_dict()}
-            for req in requests]
+    rows = [{**source.interpretation(req), "refusal": refusal(req),
+             "relevance": assess_relevance(req.text, model).to_dict()} for req in requests]
     return rows, requests, model.env, model.embedder_name
 
 
@@ -202,7 +217,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"{req.text!r} -> {row['intent']} ({probs}); nearest training sentence "
               f"{row.get('nearest')!r} ({row.get('nearest_intent')}, cosine {row.get('similarity', 0.0):.2f})")
         print(_reading_line(req.reading))
-        print(f"    {row['relevance']['verdict']}: {row['relevance']['message']}")
+        print(_verdict_line(row["refusal"]))
+        print(f"    embedding relevance {row['relevance']['verdict']}: {row['relevance']['message']}")
     if accuracy is not None:
         print(f"accuracy {accuracy:.3f} over {len(rows)} sentences")
     if args.json:

@@ -48,9 +48,6 @@ class Conditioning:
 
     option: ClassVar[str]
     kind: ClassVar[str]
-    #: Whether the gate judges sentences the reader finds nothing clear in by the
-    #: embedding relevance check (networks conditioned on a sentence embedding).
-    judges_relevance: ClassVar[bool] = False
     #: Whether the model's embedding readout (intent, nearest training sentence) says what
     #: the sentence embedding holds (the paper's models).
     embedding_readout: ClassVar[bool] = False
@@ -89,7 +86,7 @@ class IntentPrototype(Conditioning):
     """The prototype sentence of the reading's paper intent (the paper models' default)."""
 
     option, kind = "reading", "prototype"
-    judges_relevance = embedding_readout = True
+    embedding_readout = True
 
     def intents(self, model: CostNetwork, requests: Sequence[Request]) -> list[tuple[str, dict[str, float], str]]:
         """(intent, probabilities, source) of each request's reading."""
@@ -113,7 +110,7 @@ class SentenceEmbedding(Conditioning):
     """The sentence's own embedding (the paper's protocol)."""
 
     option, kind = "sentence", "sentence"
-    judges_relevance = embedding_readout = True
+    embedding_readout = True
 
     def vectors(self, model: CostNetwork, requests: Sequence[Request]) -> np.ndarray:
         if not requests:

@@ -1,34 +1,35 @@
 """The one gate: whether a :class:`~igprm.costs.request.Request` is planned or refused.
 
-Used by every entry point (library, CLI, web) through a cost source's ``gate``; the rules,
-in order:
+Used by every entry point (library, CLI, web, ROS node) through a cost source's ``gate``,
+the same for every model: the verdict depends on the reading and the regions only. The
+rules, in order:
 
-1. **ambiguity**: a field said both ways ("take the narrow gaps, stay in wide corridors")
-   is refused (:class:`~igprm.errors.AmbiguousInstructionError`) unless forced;
-2. **places**: a place the regions file lacks, places named with no regions file, or one
-   place both avoided and passed through is refused by name
-   (:class:`~igprm.errors.RegionError`, never forced: there is nothing to plan by);
-3. **irrelevance**: a source whose conditioning judges relevance (the paper's
-   sentence-embedding models) runs the calibrated relevance check
-   (:func:`igprm.understanding.relevance.check_relevance`) on sentences the reader finds
-   no clear field in (:func:`read_clearly`) and that name no place; unrelated sentences are
-   refused (:class:`~igprm.errors.IrrelevantInstructionError`) unless forced.
+1. **places**: a place the regions file lacks, a place named by its relation to another
+   ("the room next to the lab"), places named with no regions file, or one place both
+   avoided and passed through is refused by name (:class:`~igprm.errors.RegionError`, never
+   forced: there is nothing to plan by);
+2. **ambiguity**: a field said both ways ("take the narrow gaps, stay in wide corridors") is
+   refused (:class:`~igprm.errors.AmbiguousInstructionError`);
+3. **understanding**: a sentence with nothing about the route ("what's the weather like?",
+   a question, only "thanks"), or with a clause about the route that the reader did not
+   understand ("keep to the left side of the corridor"), is refused
+   (:class:`~igprm.errors.NotUnderstoodError`) naming the clause.
 
-The :class:`Verdict` carries what the gate resolved (the places) and judged (the relevance
-verdict), and notes about fields the map cannot honour.
+Rules 2 and 3 give way to ``force`` (``--force``): the sentence is planned by what was read,
+and the reason goes into the verdict's notes. :func:`refusal` gives the one-line reason
+without raising, for the ``refusal`` key shown beside the reading everywhere.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 from igprm.costs.places import PlaceRequest, place_request
 from igprm.costs.request import Request
-from igprm.errors import AmbiguousInstructionError
+from igprm.errors import AmbiguousInstructionError, IgprmError, NotUnderstoodError, RefusedInstructionError
 
-#: A field read at least this confidently lets a paper model plan by the reading without the
-#: embedding relevance check; weaker cues alone (a load noun: "tea", "the tray") are judged.
+#: A field read at least this confidently counts as read clearly (:func:`read_clearly`).
 READ_CONFIDENCE = 0.85
 
 
@@ -38,13 +39,10 @@ class Verdict:
 
     Attributes:
         places: the places the sentence names, resolved against the regions.
-        relevance: the relevance verdict (:class:`igprm.understanding.relevance.Relevance`)
-            where one was run, else None.
         notes: plain sentences about fields the map cannot honour.
     """
 
     places: PlaceRequest = PlaceRequest()
-    relevance: Any = None
     notes: tuple[str, ...] = field(default_factory=tuple)
 
 
@@ -67,21 +65,58 @@ def field_notes(request: Request) -> tuple[str, ...]:
     return tuple(notes)
 
 
-def gate(request: Request, judge: Callable[[Request], Any] | None = None) -> Verdict:
-    """The gate of ``request`` (module docstring); ``judge`` runs the relevance check of a
-    source that judges relevance (it raises unless relevant or forced), None for sources
-    that plan by the reading alone.
-
-    Raises:
-        AmbiguousInstructionError, RegionError, IrrelevantInstructionError: refused.
-    """
+def _understanding(request: Request) -> None:
+    """Raise :class:`NotUnderstoodError` when the sentence says nothing about the route, or
+    has a clause about the route the reader did not understand."""
     reading = request.reading
-    if reading.ambiguous and not request.force:
+    missed = tuple(getattr(reading, "not_understood", ()) or ())
+    off = set(getattr(reading, "off_route", ()) or ())
+    if not getattr(reading, "about_route", True):
+        what = f": {_quote(missed)}" if missed else ""
+        raise NotUnderstoodError(f"the sentence says nothing about the route{what}; say where to go or how "
+                                 "(or plan anyway with --force / force=True)", missed)
+    relevant = tuple(c for c in missed if c not in off)
+    if relevant:
+        raise NotUnderstoodError(f"could not understand {_quote(relevant)}; say it another way "
+                                 "(or plan anyway with --force / force=True)", relevant)
+
+
+def _quote(clauses: tuple[str, ...]) -> str:
+    return ", ".join(repr(c) for c in clauses)
+
+
+def _ambiguity(request: Request) -> None:
+    reading = request.reading
+    if reading.ambiguous:
         fields = ", ".join(reading.ambiguous)
         raise AmbiguousInstructionError(f"instruction {request.text!r} asks for opposite things in {fields}; "
                                         "say one (or plan anyway with --force / force=True)")
-    places = place_request(reading, request.regions, request.text)
-    relevance = None
-    if judge is not None and places.empty and not read_clearly(reading):
-        relevance = judge(request)
-    return Verdict(places, relevance, field_notes(request))
+
+
+def gate(request: Request) -> Verdict:
+    """The gate of ``request`` (module docstring).
+
+    Raises:
+        RegionError, AmbiguousInstructionError, NotUnderstoodError: refused.
+    """
+    places = place_request(request.reading, request.regions, request.text)
+    notes: list[str] = []
+    for rule in (_ambiguity, _understanding):
+        try:
+            rule(request)
+        except RefusedInstructionError as exc:
+            if not request.force:
+                raise
+            notes.append(f"planned although {exc} (forced)".replace(" (or plan anyway with --force / force=True)", ""))
+    return Verdict(places, (*field_notes(request), *notes))
+
+
+def refusal(request: Request) -> str | None:
+    """None when ``request`` is planned, else the one-line reason the gate refuses it (the
+    same message the error carries); a forced request is never refused for ambiguity or
+    understanding."""
+    try:
+        gate(request)
+    except IgprmError as exc:
+        return str(exc)
+    return None

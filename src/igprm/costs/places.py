@@ -55,6 +55,10 @@ def place_request(reading: Any, regions: Any, text: str = "") -> PlaceRequest:
             raise RegionError(f"the sentence names places ({', '.join(dict.fromkeys(named))}); "
                               "give a regions file (--regions FILE, regions=...) that defines them")
         return PlaceRequest()
+    relative = tuple(getattr(reading, "relative_places", ()) or ())
+    if relative and regions is not None:
+        raise RegionError(f"{', '.join(map(repr, relative))} names a place by its relation to another; the regions "
+                          f"file has no such place (it names {', '.join(regions.names)})")
     if unknown:
         raise RegionError(f"unknown place{'s' if len(unknown) > 1 else ''} {', '.join(map(repr, unknown))}; "
                           f"the regions file names {', '.join(regions.names)}")

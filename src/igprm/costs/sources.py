@@ -77,15 +77,10 @@ class LearnedCost:
     def __repr__(self) -> str:
         return f"LearnedCost({self.model!r}, {self.conditioning.option!r})"
 
-    def _judge(self, request: Request) -> Any:
-        from igprm.understanding.relevance import check_relevance
-
-        return check_relevance(request.text, self.model, force=request.force)
-
     def gate(self, request: Request | None) -> Verdict:
         if request is None:
             return Verdict()
-        return gate(request, self._judge if self.conditioning.judges_relevance else None)
+        return gate(request)
 
     def vectors(self, requests: list[Request]) -> np.ndarray:
         """float32 (n, embed_dim) conditioning vectors of ``requests``."""
@@ -103,7 +98,7 @@ class LearnedCost:
         """The reading, the intent the network was conditioned on (``intent``, with what it
         received: ``conditioned_on``), the conditioning option; for sentence-embedding
         networks also the embedding readout (``embedding_intent``, probabilities, nearest
-        training sentence) and the relevance verdict where the gate ran one."""
+        training sentence)."""
         if request is None:
             return None
         out: dict[str, Any] = {"text": request.text}
@@ -115,8 +110,6 @@ class LearnedCost:
         out.update(self.conditioning.describe(self.model, request))
         out["reading"] = _reading_dict(request)
         out["conditioning"] = self.conditioning.option
-        if verdict is not None and verdict.relevance is not None:
-            out["relevance"] = verdict.relevance.summary()
         return out
 
 
@@ -136,7 +129,7 @@ class ExpertCost:
             from igprm.errors import ParameterError
 
             raise ParameterError("cost source 'expert' needs an instruction: the expert rule follows its reading")
-        return gate(request, None)
+        return gate(request)
 
     def cost(self, working: Grid, request: Request | None, resampling: Resampling | None = None) -> np.ndarray:
         from igprm.envs.building import building_cost

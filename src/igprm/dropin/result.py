@@ -140,6 +140,7 @@ class MapPlanResult:
             "model": rm.model_name,
             "interpretation": self.interpretation,
             "reading": (self.interpretation or {}).get("reading"),
+            "refusal": None,
             "places": self.places,
             "clearance_kept_m": self.clearance_kept_m,
             "closest_m": self.closest_m,

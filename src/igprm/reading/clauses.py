@@ -133,6 +133,11 @@ def clauses_of(items: list[Item]) -> list[tuple[list[Item], bool]]:
         if item.norm in ("and", "or", "and then", "plus") and _starts_clause(nxt):
             close()
             continue
+        if item.norm in g.ORDER_STARTS and current and nxt is not None and (
+                nxt.norm.endswith("ing") or nxt.norm in g.SUBJECTS):
+            close()  # "go to the lobby after collecting the keys": a clause of its own, in time order
+            current.append(item)
+            continue
         if item.norm in ("by", "using") and nxt is not None and nxt.norm.endswith("ing"):
             close()  # "keep your distance from the walls by crossing at the widest points"
             continue

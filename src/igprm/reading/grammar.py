@@ -269,5 +269,10 @@ NOT_IMPERATIVE = frozenset("you it we i they is are was were be do does did can 
 LIST_WORDS = frozenset("then and also too as well plus finally after that".split())
 #: Words skipped when looking for a clause's first verb.
 LEAD_WORDS = frozenset("please just always only now so then and hey robot ok okay alright".split())
+#: Words that start a clause set in time against its neighbour ("after collecting the keys",
+#: "before you go to the lab"): the reader orders via places by them.
+ORDER_STARTS = frozenset("after before once".split())
+#: Subjects that may follow an :data:`ORDER_STARTS` word ("after you ...").
+SUBJECTS = frozenset("you we i it the robot".split())
 #: Evidence weight multiplier of an instruction clause.
 IMPERATIVE_BOOST = 1.5

@@ -67,8 +67,11 @@ def _word_list(name: str, what: str) -> frozenset[str]:
 
 @lru_cache(maxsize=1)
 def known_words() -> frozenset[str]:
-    """Every single-word English lemma of WordNet plus function words (read once)."""
-    return _word_list("known_words.txt.gz", "word list")
+    """Every single-word English lemma of WordNet plus function words, and the words of
+    SCOWL's American and British English lists (Debian ``wamerican``/``wbritish``; their
+    inflections and interjections, which WordNet lacks: "hurray", "fats"), read once. A
+    token in it is never typo-corrected, so a real word never becomes a field word."""
+    return _word_list("known_words.txt.gz", "word list") | _word_list("scowl_words.txt.gz", "SCOWL word list")
 
 
 @lru_cache(maxsize=1)

@@ -29,9 +29,12 @@ from igprm.instructions.text import check_instruction
 from igprm.reading import grammar as g
 from igprm.reading.fields import FIELD_VALUES, FIELDS, Zone
 from igprm.reading.clauses import Item, clauses_of, has_cue, imperative, items_of
+from igprm.reading.coverage import is_filler, is_goal_talk, is_question, route_relevant
+from igprm.reading.implied import (CARRIED_WORDS, CLEAR_STATES, GROUND_WORDS, HAZARD_STATES, is_permission, place_roles as implied_role,
+                                   relational_mentions)
 from igprm.reading.lexicon import TYPO_FACTOR, Entry, lookup
 from igprm.reading.places import MAX_NAME_WORDS, PlaceTable, place_table
-from igprm.reading.tokens import Token, tokenize
+from igprm.reading.tokens import PUNCT, Token, tokenize
 
 logger = logging.getLogger(__name__)
 
@@ -68,6 +71,10 @@ class Reading:
             (their texts, in order); pleasantries and filler are never listed.
         about_route: whether some clause of the sentence is about the route at all (a
             sentence that is not is refused by the gate, :mod:`igprm.costs.gating`).
+        relative_places: places named by their relation to a known place ("the room next to
+            the lab"); also in ``unknown_places``, so they are refused by name.
+        off_route: the clauses of ``not_understood`` that are not about the route (a remark
+            beside the instruction is noted, not refused).
     """
 
     text: str
@@ -86,6 +93,8 @@ class Reading:
     zones: tuple[Zone, ...] = ()
     not_understood: tuple[str, ...] = ()
     about_route: bool = True
+    relative_places: tuple[str, ...] = ()
+    off_route: tuple[str, ...] = ()
 
     def fields(self) -> dict[str, str | None]:
         """The categorical fields, ``{"passage", "pace", "robot"}``."""
@@ -488,24 +497,59 @@ def _read(text: str, table: PlaceTable | None) -> Reading:
     votes: list[_Vote] = []
     hits: list[_PlaceHit] = []
     spans: list[str] = []
+    relative: list[str] = []
+    coverage = _Coverage()
+    question = is_question([t.norm for t in tokens if t.norm not in PUNCT], text.rstrip().endswith("?"))
     last_passage: str | None = None
     last_place: str | None = None
-    for index, (clause, negated) in enumerate(clauses_of(items)):
+    clauses = clauses_of(items)
+    via_groups: list[list[_PlaceHit]] = []
+    for index, (clause, negated) in enumerate(clauses):
         v, h, s, mentioned = reader.read(clause, negated, index, last_passage)
-        if not h and not v and last_place is not None:
-            h = reader.listed_places(clause, last_place)
+        for first, k in relational_mentions(clause):
+            span = reader.span(clause[first], clause[k])
+            relative.append(span)
+            s.append(span)
+            h = [hit for hit in h if hit.span != reader.span(clause[k])]
+        h = [hit for hit in h if not any(hit.span in r for r in relative)]
+        if h and is_permission(clause):
+            h = [hit for hit in h if hit.kind != "via"]  # "you may cross the lobby": leave, not an errand
+        named = {hit.span for hit in h}
+        unroled = [it for it in clause if it.kind == "place" and reader.span(it) not in named
+                   and not any(reader.span(it) in r for r in relative)]
+        role = implied_role(clause) if unroled else None
+        if role in ("avoid", "via"):
+            h = h + [_PlaceHit(role, it.place or "", reader.span(it), True) for it in unroled]
+        elif not h and not v and not unroled:
+            h = _unnamed_places(reader, clause)  # "the atrium is wet" with no such known place
+            s = s + [hit.span for hit in h]
+            role = h[0].kind if h else None
+            if not h and implied_role(clause) == "avoid" and any(it.norm in GROUND_WORDS for it in clause):
+                v = [_Vote("pace", "careful", RULE_WEIGHT, reader.span(clause[0], clause[-1]), index)]  # "the floor is wet"
+        h = [hit for hit in h if hit.known or not _not_a_place(hit.span)]
+        s = [span for span in s if span in {hit.span for hit in h} or not _not_a_place(span)]
+        if role is not None:
+            v = [vote for vote in v if not _state_vote(vote)]
+        if not h and not v and last_place is not None and role is None:
+            h = reader.listed_places(clause, _OPPOSITE_ROLE[last_place] if negated else last_place)
             s = [hit.span for hit in h]
+        if question:
+            v, h, role = [], [], None
         votes += v
         hits += h
         spans += s
+        via_groups.append([hit for hit in h if hit.kind == "via"])
+        understood = bool(v or h or role or any(r in reader.span(clause[0], clause[-1]) for r in relative))
+        coverage.add(reader.span(clause[0], clause[-1]), clause, understood and not question)
         last_passage = mentioned or last_passage
         last_place = h[-1].kind if h else (None if v or has_cue(clause) else last_place)
     values, confidence, evidence, ambiguous = _decide(votes)
     avoid: list[str] = []
     via: list[str] = []
-    unknown: list[str] = []
+    unknown: list[str] = list(relative)
     place_evidence: dict[str, list[str]] = {"avoid": [], "via": []}
-    for hit in hits:
+    ordered = [hit for group in _time_order(clauses, via_groups) for hit in group]
+    for hit in [h for h in hits if h.kind == "avoid"] + ordered:
         if table is not None and not hit.known:
             if hit.name not in unknown:
                 unknown.append(hit.name)
@@ -527,4 +571,89 @@ def _read(text: str, table: PlaceTable | None) -> Reading:
             seen_spans.append(s)
     return Reading(text=text, passage=values["passage"], pace=values["pace"], robot=values["robot"],
                    avoid=tuple(avoid), via=tuple(via), confidence=confidence, evidence=evidence,
-                   ambiguous=ambiguous, unknown_places=tuple(unknown), place_spans=tuple(seen_spans))
+                   ambiguous=ambiguous, unknown_places=tuple(unknown), place_spans=tuple(seen_spans),
+                   not_understood=tuple(coverage.not_understood), about_route=coverage.about_route and not question,
+                   relative_places=tuple(relative), off_route=tuple(coverage.off_route))
+
+
+_OPPOSITE_ROLE = {"avoid": "via", "via": "avoid"}
+#: Prepositions before the place of an errand ("from reception", "with security").
+_ERRAND_PREPS = frozenset("from at with to in into by".split())
+
+
+def _not_a_place(span: str) -> bool:
+    """Whether a span's head noun is the route's own surface or a thing carried ("the floor",
+    "the tray"): a state of it is not a place to avoid."""
+    words = span.lower().split()
+    return not words or words[-1] in GROUND_WORDS or words[-1] in CARRIED_WORDS
+
+
+def _unnamed_places(reader: _ClauseReader, clause: list[Item]) -> list[_PlaceHit]:
+    """Place spans of a state or errand clause that names no known place: the subject of a
+    hazard state ("the atrium floor is wet" -> "atrium floor"), the place of an event ("a
+    meeting in the boardroom") or of an errand ("collect the parcel from reception"). They
+    are unknown places, refused by name, never guessed."""
+    role = implied_role(clause)
+    if role not in ("avoid", "via"):
+        return []
+    words = [it.norm for it in clause]
+    if role == "avoid":
+        for k, w in enumerate(words):
+            if w in g.COPULAS:
+                hits = [h for h in reader._names(clause, 0, k, "avoid")
+                        if h.span.split()[0].lower() not in ("there", "it") and not _not_a_place(h.span)]
+                if hits:
+                    return hits
+                break
+    starts = [k + 1 for k, w in enumerate(words) if w in _ERRAND_PREPS]
+    for start in reversed(starts):
+        hits = [h for h in reader._names(clause, start, len(clause), role) if not _not_a_place(h.span)]
+        if hits:
+            return hits
+    return []
+
+
+def _state_vote(vote: _Vote) -> bool:
+    """Whether a vote came from a word that describes a place's state ("open" is a place
+    open again, not a wide passage, in "the lab is open again")."""
+    words = vote.span.lower().split()
+    return bool(words) and all(w in CLEAR_STATES or w in HAZARD_STATES for w in words)
+
+
+def _time_order(clauses: list[tuple[list[Item], bool]], groups: list[list[_PlaceHit]]) -> list[list[_PlaceHit]]:
+    """The via groups of the clauses in the order of time: a clause starting with "after" or
+    "once" happened before the clause it follows ("go to the lobby after collecting the keys
+    at reception": reception first); one starting with "before" at the head of the sentence
+    happens after the next clause ("before the lab, stop at reception")."""
+    order = list(range(len(groups)))
+    for c, (clause, _) in enumerate(clauses):
+        head = clause[0].norm.split()[0] if clause else ""
+        pos = order.index(c)
+        if head in ("after", "once") and pos > 0 and groups[c]:
+            order.insert(pos - 1, order.pop(pos))
+        elif head == "before" and pos + 1 < len(order) and groups[c]:
+            order.insert(pos + 1, order.pop(pos))
+    return [groups[c] for c in order]
+
+
+class _Coverage:
+    """Which clauses were understood, and whether the sentence is about the route."""
+
+    def __init__(self) -> None:
+        self.not_understood: list[str] = []
+        self.off_route: list[str] = []
+        self.about_route = False
+
+    def add(self, text: str, clause: list[Item], understood: bool) -> None:
+        if understood:
+            self.about_route = True
+        elif is_filler(clause):
+            return
+        elif is_goal_talk(clause):
+            self.about_route = True
+        else:
+            self.not_understood.append(text)
+            if route_relevant(clause):
+                self.about_route = True
+            else:
+                self.off_route.append(text)

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from igprm.envs import ENVS, INTENTS
-from igprm.errors import AmbiguousInstructionError, IgprmError, InstructionError, IrrelevantInstructionError
+from igprm.errors import IgprmError, InstructionError, RefusedInstructionError
 from igprm.serve.http_errors import ApiError, from_library_error
 from igprm.serve.lru import BuildCache
 from igprm.serve.maps import MapEntry, MapStore
@@ -118,10 +118,6 @@ def examples(env: str | None, per_intent: int = EXAMPLES_PER_INTENT) -> dict[str
     return out
 
 
-def _relevance_dict(rel: Any) -> dict[str, Any]:
-    return rel.to_dict() if hasattr(rel, "to_dict") else dict(rel)
-
-
 class PlanEngine:
     """Plans requests on the maps of ``maps`` and keeps their results in ``results``."""
 
@@ -171,13 +167,10 @@ class PlanEngine:
 
     # ------------------------------------------------------------------ refusals
     def _refusal(self, exc: InstructionError, text: str, index: int) -> ApiError:
-        """422 ``instruction_refused`` for a sentence the gate refused, with its relevance
-        verdict (closest intents) where the gate ran one."""
-        rel = getattr(exc, "relevance", None)
-        info = _relevance_dict(rel) if rel is not None else {}
-        return ApiError(422, "instruction_refused", str(exc), verdict=info.get("verdict"),
-                        closest_intents=list(info.get("closest_intents") or []), relevance=info or None,
-                        instruction=text, index=index)
+        """422 ``instruction_refused`` for a sentence the gate refused: ``refusal`` is the
+        one-line reason (the same text as ``detail``), ``clauses`` the clauses not understood."""
+        return ApiError(422, "instruction_refused", str(exc), refusal=str(exc),
+                        clauses=list(getattr(exc, "clauses", ()) or ()), instruction=text, index=index)
 
     # ------------------------------------------------------------------ planning
     def prepare(self, entry: MapEntry, text: str, model_name: str, nodes: int | None, seed: int,
@@ -260,7 +253,7 @@ class PlanEngine:
         try:
             prepared, hit, prep_ms = self.prepare(entry, text, model_name, query.nodes, query.seed, query.force,
                                                   query.regions, query.regions_id)
-        except (IrrelevantInstructionError, AmbiguousInstructionError) as exc:  # the gate's refusal
+        except RefusedInstructionError as exc:  # the gate's refusal
             raise self._refusal(exc, text, index) from None
         with prepared.lock:
             result = prepared.roadmap.query(start, goal, pixels=True)
@@ -321,6 +314,7 @@ def result_json(stored: StoredResult, drawing: dict[str, Any] | None, *, hit: bo
                     "edges": summary["roadmap"]["edges"]},
         "interpretation": interpretation,
         "reading": summary.get("reading"),
+        "refusal": summary.get("refusal"),
         "places": summary.get("places"),
         "notes": summary.get("notes", []),
         "relevance": rel,

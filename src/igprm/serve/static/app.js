@@ -474,7 +474,7 @@ function showNotPlanned(detail) {
 
 function showRefusal(body) {
   $("refusal-message").textContent = body.detail;
-  $("refusal-intents").textContent = (body.closest_intents || []).map((s) => s.replace(/_/g, " ")).join(", ") || "–";
+  $("refusal-clauses").textContent = (body.clauses || []).map((c) => `“${c}”`).join(", ") || "–";
   $("refusal").hidden = false;
 }
 
@@ -513,6 +513,7 @@ function readingNode(reading) {
   }
   if ((reading.ambiguous || []).length) dl.append(el("dt", {}, "ambiguous"), el("dd", {}, reading.ambiguous.join(", ")));
   if ((reading.unknown_places || []).length) dl.append(el("dt", {}, "unknown places"), el("dd", {}, reading.unknown_places.join(", ")));
+  if ((reading.not_understood || []).length) dl.append(el("dt", {}, "not understood"), el("dd", {}, `“${reading.not_understood.join("”, “")}”`));
   return dl;
 }
 
