@@ -205,3 +205,18 @@ def test_mask_bad_inputs(tmp_path):
     with pytest.raises(MapError, match="not found"):
         exports.load_nav2_mask(tmp_path / "missing.yaml")
     assert issubclass(CostMapError, IgprmError) and issubclass(PointError, IgprmError)
+
+
+_COORD = st.one_of(st.floats(-1e6, 1e6, allow_nan=False), st.sampled_from([0.0, -0.0, 1e-7, -3e-9, 1e17, 2.5e-5]))
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(_COORD, _COORD), min_size=1, max_size=12),
+       st.sampled_from(["map", "odom", "base_link", "map_2", "world/frame", "a" * 45, "yes", "null", "1.5",
+                        "x: y", " map", "map#1", "kart", "é"]),
+       st.one_of(st.none(), st.floats(0, 2e9, allow_nan=False)),
+       st.one_of(st.just(0.0), st.floats(-5, 5, allow_nan=False)))
+def test_nav_msgs_yaml_is_what_pyyaml_writes(points, frame, stamp, z):
+    """The template emitter writes byte for byte what yaml.safe_dump writes (or falls back)."""
+    doc = exports.path_to_nav_msgs(np.array(points, dtype=float), frame_id=frame, stamp=stamp, z=z)
+    assert exports.nav_msgs_yaml(doc) == yaml.safe_dump(doc, sort_keys=False, default_flow_style=False)

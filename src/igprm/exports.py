@@ -177,6 +177,39 @@ def path_to_nav_msgs(path_world: Any, *, frame_id: str = "map", stamp: float | N
     return {"header": header, "poses": poses}
 
 
+def nav_msgs_yaml(doc: Mapping[str, Any]) -> str:
+    """The YAML text of a :func:`path_to_nav_msgs` dict: exactly what
+    ``yaml.safe_dump(doc, sort_keys=False, default_flow_style=False)`` writes (tested), each
+    pose from one template instead of PyYAML's per-node emitter (about 1 ms instead of
+    70 for a 50-pose path). A frame id that PyYAML would not write plain and unchanged as
+    it stands falls back to PyYAML itself."""
+    header = doc["header"]
+    head = yaml.safe_dump({"header": header}, sort_keys=False, default_flow_style=False)
+    frame = header["frame_id"]
+    lines = head.splitlines()
+    if (not isinstance(frame, str) or len(frame) > 40 or lines[-1] != f"  frame_id: {frame}"
+            or any(pose["header"] != header for pose in doc["poses"])):
+        return yaml.safe_dump(doc, sort_keys=False, default_flow_style=False)
+    pose_head = "- header:\n" + "".join("  " + line + "\n" for line in lines[1:]) + "  pose:\n    position:\n"
+    parts = [head, "poses:\n"] if doc["poses"] else [head, "poses: []\n"]
+    for pose in doc["poses"]:
+        p, o = pose["pose"]["position"], pose["pose"]["orientation"]
+        parts.append(f"{pose_head}      x: {_yaml_float(p['x'])}\n      y: {_yaml_float(p['y'])}\n"
+                     f"      z: {_yaml_float(p['z'])}\n    orientation:\n      x: {_yaml_float(o['x'])}\n"
+                     f"      y: {_yaml_float(o['y'])}\n      z: {_yaml_float(o['z'])}\n"
+                     f"      w: {_yaml_float(o['w'])}\n")
+    return "".join(parts)
+
+
+def _yaml_float(value: float) -> str:
+    """A finite float as PyYAML's SafeRepresenter writes it (``repr``, lower case, with
+    ``.0`` before an exponent that has no decimal point)."""
+    text = repr(float(value)).lower()
+    if "." not in text and "e" in text:
+        text = text.replace("e", ".0e", 1)
+    return text
+
+
 def path_to_geojson(path_world: Any, *, properties: Mapping[str, Any] | None = None,
                     frame_id: str = "map") -> dict[str, Any]:
     """A world path (N, 2) in metres as a GeoJSON FeatureCollection (see the module docstring).
@@ -244,7 +277,7 @@ def write_path(path_world: Any, out_path: PathLike, *, format: str | None = None
     out = Path(out_path)
     out.parent.mkdir(parents=True, exist_ok=True)
     if fmt == "yaml":
-        text = yaml.safe_dump(doc, sort_keys=False, default_flow_style=False)
+        text = nav_msgs_yaml(doc)
     else:
         text = json.dumps(doc, indent=2) + "\n"
     out.write_text(text, encoding="utf-8")

@@ -14,7 +14,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 from PIL import Image
 
 from igprm.serve.http_errors import ApiError, not_found
@@ -75,7 +74,9 @@ class StoredResult:
         return path_to_nav_msgs(self._path(), frame_id="map")
 
     def path_yaml(self) -> str:
-        return yaml.safe_dump(self.path_message(), sort_keys=False, default_flow_style=False)
+        from igprm.exports import nav_msgs_yaml
+
+        return nav_msgs_yaml(self.path_message())
 
     def path_json(self) -> str:
         return json.dumps(self.path_message(), indent=2) + "\n"
