@@ -58,11 +58,15 @@ def _word_list(name: str, what: str) -> frozenset[str]:
     """The words of a shipped gzip word list, one a line; :class:`LexiconError` naming
     ``what`` when it cannot be read."""
     try:
-        with gzip.open(_data(name), "rt", encoding="utf-8") as fh:  # type: ignore[arg-type]
-            return frozenset(line.strip() for line in fh if line.strip())
+        text = gzip.decompress(_data(name).read_bytes()).decode("utf-8")
     except (OSError, ValueError) as exc:
         raise LexiconError(f"reading {what} unreadable ({exc}); rebuild it with "
                            f"tools/build_lexicon.py") from None
+    # the lines as a text-mode file reads them, stripped, without empty ones; str.strip
+    # mapped in C (a fresh plan reads 114,000 words: 120 -> 50 ms here)
+    words = set(map(str.strip, text.replace("\r\n", "\n").replace("\r", "\n").split("\n")))
+    words.discard("")
+    return frozenset(words)
 
 
 @lru_cache(maxsize=1)
