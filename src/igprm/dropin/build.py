@@ -25,7 +25,13 @@ from igprm.dropin.options import PlanOptions
 from igprm.costs.network import ModelRef
 from igprm.costs.places import PlaceRequest
 from igprm.costs.request import Request
-from igprm.dropin.constraints import Constraints, constraint_layout, zone_cost
+from igprm.dropin.constraints import (
+    CLEARANCE_NODE_DENSITY,
+    Constraints,
+    constraint_layout,
+    planning_block,
+    zone_cost,
+)
 from igprm.dropin.places import blocked_grid, layout
 from igprm.dropin.prepared import MapRoadmap
 from igprm.dropin.result import MapPlanResult
@@ -138,7 +144,8 @@ def prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, model
                           force=opts.force or instruction.force)
     elif instruction is not None:
         t = time.perf_counter()
-        request = make_request(instruction, regions=place_set, layers=grid.layers, force=opts.force)
+        request = make_request(instruction, regions=place_set, layers=grid.layers, force=opts.force,
+                               max_speed=opts.max_speed)
         timings["read_ms"] = (time.perf_counter() - t) * 1e3
     verdict = None
     if source is not None:
@@ -174,7 +181,6 @@ def prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, model
     plan_grid, plan_working = grid, working
     avoid = layout_.avoid_mask() if layout_ is not None else None
     bound = constraint_layout(said, grid, place_set, avoid) if said is not None else None
-    block = avoid
     if avoid is not None:
         avoid_w = cost_to_working(avoid.astype(np.float32), rs)
         if work_cost is not None:
@@ -184,25 +190,20 @@ def prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, model
         if extra is not None:
             extra_w = cost_to_working(extra, rs)
             work_cost = extra_w if work_cost is None else np.maximum(work_cost, extra_w)
-        if bound.band is not None:  # the clearance: a hard constraint, the band blocked
-            blocked_w = working.occupancy | (cost_to_working(bound.band.astype(np.float32), rs) > 0)
-            if (blocked_w | (avoid_w > 0 if avoid is not None else False)).all():
-                bound.hard = False  # no free cell keeps it: penalised at every query (a note says so)
-            else:
-                block = bound.band if block is None else block | bound.band
+    block, working_block = planning_block(bound, avoid, grid, working.occupancy, rs)
     if block is not None:
-        block_w = cost_to_working(block.astype(np.float32), rs)
         plan_grid = blocked_grid(grid, block)
-        # the working map of the blocked map: the any-cell rule of resample_grid is the block max
-        plan_working = Grid(working.occupancy | (block_w > 0), working.resolution, working.origin,
-                            layers=dict(working.layers))
+        plan_working = Grid(working_block, working.resolution, working.origin, layers=dict(working.layers))
     timings["places_ms"] = (time.perf_counter() - t) * 1e3
 
     t = time.perf_counter()
     free = int(plan_working.free.sum())
     if free == 0:
         raise MapError(f"{label} has no free cell at the working scale {working.resolution:g} m/px")
-    n = node_count(free, opts.density, resolution=plan_working.resolution) if opts.nodes is None else opts.nodes
+    density = opts.density
+    if density is None and bound is not None and bound.band is not None and bound.hard:
+        density = CLEARANCE_NODE_DENSITY  # the kept space is narrow passages: denser (docs/dropin.md)
+    n = node_count(free, density, resolution=plan_working.resolution) if opts.nodes is None else opts.nodes
     roadmap = None
     if opts.planner != "astar":
         policy = check_policy(opts.planner)

@@ -45,6 +45,11 @@ from igprm.grid import Grid
 CAREFUL_MARGIN_M = 0.35
 #: Least cost of a band cell when the clearance is penalised instead of kept.
 BAND_PENALTY = 0.5
+#: Roadmap nodes per free working pixel of the map with the band blocked (unless a density
+#: or a node count is given): the space that keeps a clearance is mostly passages a few
+#: working pixels wide, where the default's cap of 3.2 nodes per free square metre leaves
+#: detours (measured: docs/dropin.md, "Distances and zones").
+CLEARANCE_NODE_DENSITY = 0.2
 #: Spacing (original px) of the samples a path is measured at.
 SAMPLE_STEP = 0.25
 
@@ -147,6 +152,68 @@ def band_penalty(distance: np.ndarray, band: np.ndarray, clearance: float) -> np
     return np.where(band, np.clip(inside, BAND_PENALTY, 1.0), 0.0).astype(np.float32)
 
 
+def band_working(band: np.ndarray, occupancy: np.ndarray, resampling: Any, working_occ: np.ndarray) -> np.ndarray:
+    """bool working occupancy of the map with the band blocked: a working cell is blocked
+    when it is an obstacle of the working map or none of its original cells is free of the
+    band. (Blocking it when any of them is, as the obstacles are, would close every passage
+    whose kept part is narrower than a working pixel; the path is made exact on the
+    original map instead: :func:`snap_free` and the original-map check.)"""
+    from igprm.resample import cost_to_working
+
+    kept = ~(np.asarray(occupancy, dtype=bool) | band)
+    return working_occ | ~(cost_to_working(kept.astype(np.float32), resampling) > 0)
+
+
+def planning_block(bound: "ConstraintLayout | None", avoid: np.ndarray | None, grid: Grid, working_occ: np.ndarray,
+                   resampling: Any) -> tuple[np.ndarray | None, np.ndarray]:
+    """(cells of the original map to block, or None; the working occupancy to plan on).
+
+    Without a clearance or margin: the avoided regions, blocked on the working map by the
+    any-cell rule of :func:`igprm.resample.resample_grid`. With one: the band (when some
+    working cell keeps the clearance; else ``bound.hard`` is set False) and the avoided
+    regions, blocked on the working map only where no original cell is kept
+    (:func:`band_working`), and ``bound.exact`` set: the path is made exact on the original
+    map (:meth:`igprm.dropin.prepared.MapRoadmap._kept_leg`)."""
+    from igprm.resample import cost_to_working
+
+    if bound is None or (bound.band is None and not bound.said.margins):
+        if avoid is None:
+            return None, working_occ
+        return avoid, working_occ | (cost_to_working(avoid.astype(np.float32), resampling) > 0)
+    if bound.band is not None:
+        block = bound.band if avoid is None else avoid | bound.band
+        kept = band_working(block, grid.occupancy, resampling, working_occ)
+        if not kept.all():
+            bound.exact = True
+            return block, kept
+        bound.hard = False  # no free cell keeps it: penalised at every query (a note says so)
+    if avoid is None:
+        return None, working_occ
+    bound.exact = True
+    return avoid, band_working(avoid, grid.occupancy, resampling, working_occ)
+
+
+def snap_free(points: np.ndarray, blocked: np.ndarray, down: int) -> np.ndarray:
+    """Pixel points (x, y) of the original map whose cell is ``blocked`` (bool (H, W)) moved
+    to the centre of the nearest unblocked cell of their ``down`` x ``down`` working block
+    (unchanged where the block has none)."""
+    out = np.array(points, dtype=np.float64, copy=True)
+    if down <= 1:
+        return out
+    h, w = blocked.shape
+    for k, (x, y) in enumerate(out):
+        r, c = min(int(y), h - 1), min(int(x), w - 1)
+        if not blocked[r, c]:
+            continue
+        r0, c0 = (r // down) * down, (c // down) * down
+        rr, cc = np.nonzero(~blocked[r0:r0 + down, c0:c0 + down])
+        if len(rr) == 0:
+            continue
+        centres = np.stack([cc + c0 + 0.5, rr + r0 + 0.5], axis=1)
+        out[k] = centres[int(np.argmin(np.hypot(*(centres - (x, y)).T)))]
+    return out
+
+
 # ------------------------------------------------------------------- one map
 @dataclass(eq=False)
 class ConstraintLayout:
@@ -163,6 +230,8 @@ class ConstraintLayout:
             regions, not the band); None without a clearance.
         hard: the band is blocked on the planning map (False where no free cell of the
             working map would remain: the clearance is penalised at every query).
+        exact: the planning map blocks the band or margin-dilated regions by the kept-cell
+            rule (:func:`planning_block`), so queries are made exact on the original map.
     """
 
     said: Constraints
@@ -173,6 +242,7 @@ class ConstraintLayout:
     zone_masks: dict[str | None, np.ndarray] = field(default_factory=dict)
     exempt: np.ndarray | None = None
     hard: bool = True
+    exact: bool = False
 
     @property
     def clearance(self) -> float | None:
@@ -188,6 +258,7 @@ def constraint_layout(said: Constraints, grid: Grid, regions: Any, avoid: np.nda
         out.distance = obstacle_distance_m(grid.occupancy, grid.resolution)
     if said.clearance_m is not None:
         out.band = clearance_band(out.distance, grid.occupancy, said.clearance_m)
+    if said.clearance_m is not None or said.margins:
         out.exempt = grid.occupancy if avoid is None else grid.occupancy | avoid
     if said.margins:
         masks = regions.masks(grid, list(said.margins))

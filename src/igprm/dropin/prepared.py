@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from igprm.costmap import check_cost_map
-from igprm.dropin.constraints import ConstraintLayout, band_penalty, measure
+from igprm.dropin.constraints import ConstraintLayout, band_penalty, measure, snap_free
 from igprm.dropin.inputs import map_point
 from igprm.dropin.places import PlaceLayout, check_not_inside, order_via, penalised, summary
 from igprm.dropin.result import MapPlanResult
@@ -103,6 +103,7 @@ class MapRoadmap:
     notes: list[str] = field(default_factory=list)
     constraints: ConstraintLayout | None = None
     _relaxed_map: "MapRoadmap | None" = field(default=None, init=False, repr=False)
+    _kept_labels: np.ndarray | None = field(default=None, init=False, repr=False)
     _orig_maps: CollisionMaps | None = field(default=None, init=False, repr=False)
     _fallback: "MapRoadmap | None" = field(default=None, init=False, repr=False)
     _refiner: Any = field(default=None, init=False, repr=False)
@@ -229,17 +230,13 @@ class MapRoadmap:
                                                    f"{MAX_JOIN_RADIUS} working px")
         (a_s, pre), (a_g, post) = join_s, join_g  # type: ignore[misc]
         plan = self._plan_working(a_s, a_g)
+        if self._exempt() is not None:
+            return self._kept_leg(s, g, coords, plan, pre, post)
         if not plan.success:
             return self._failure(s, g, coords, plan.message, plan)
         middle = self.resampling.to_original(plan.path)
-        exempt = self._exempt() is not None and (len(pre) > 1 or len(post) > 1)
-        if exempt:  # ends inside the clearance band: their stretches are kept out of the checks
-            core = middle.copy()
-            core[0], core[-1] = pre[-1], post[-1]
-            path = dedupe_path(core)
-        else:
-            path = dedupe_path(np.concatenate([pre[:-1], middle, post[::-1][1:]]))
-            path[0], path[-1] = s, g
+        path = dedupe_path(np.concatenate([pre[:-1], middle, post[::-1][1:]]))
+        path[0], path[-1] = s, g
         path, repaired = self._verify(path)
         if path is None:
             return self._failure(s, g, coords, f"no path: a segment collides with the original map after "
@@ -248,16 +245,55 @@ class MapRoadmap:
         cost_orig = self.cost_map() if self.planner != "prm" else None
         if self.refine:
             path = self._refined(path, cost_orig)
-        if exempt:
-            path = dedupe_path(np.concatenate([pre[:-1], path, post[::-1][1:]]))
-            path[0], path[-1] = s, g
         return self._success(path, s, g, coords, plan, repaired)
+
+    def _kept_leg(self, s: np.ndarray, g: np.ndarray, coords: str, plan: PlanResult, pre: np.ndarray,
+                  post: np.ndarray) -> MapPlanResult:
+        """A leg on a map whose clearance band or margin-dilated regions are blocked by the
+        kept-cell rule (:func:`~igprm.dropin.constraints.planning_block`): the working plan's
+        vertices moved onto kept cells (:func:`~igprm.dropin.constraints.snap_free`) and
+        checked on the original map; where that fails (the working map's cells mix kept and
+        blocked cells), the least-cost grid path on the original map as blocked. The end stretches
+        (``pre``, ``post``: from a start or goal inside the band to the nearest kept cell)
+        are added after the checks and the refinement."""
+        path, repaired, exact = None, 0, None
+        if plan.success:
+            core = snap_free(self.resampling.to_original(plan.path), self.grid.occupancy, self.resampling.down)
+            core[0], core[-1] = pre[-1], post[-1]
+            path, repaired = self._verify(dedupe_path(core))
+        cost_orig = self.cost_map() if self.planner != "prm" else None
+        if path is None:
+            exact = self._kept_grid(pre[-1], post[-1], cost_orig)
+            if exact is None:
+                return self._failure(s, g, coords, plan.message if not plan.success else
+                                     "no path: the kept space does not join start and goal on the original map", plan)
+            path, repaired, plan = exact.path, 0, exact
+        if self.refine:
+            path = self._refined(path, cost_orig)
+        path = dedupe_path(np.concatenate([pre[:-1], path, post[::-1][1:]]))
+        path[0], path[-1] = s, g
+        out = self._success(path, s, g, coords, plan, repaired)
+        if exact is not None and self.roadmap is not None:
+            out.message = out.message.replace("joined along the working grid", "joined along the original map's grid")
+        return out
+
+    def _kept_grid(self, a: np.ndarray, b: np.ndarray, cost: np.ndarray | None) -> PlanResult | None:
+        """The least-cost 8-connected grid path between two kept original points on the
+        original map with the band blocked (:func:`~igprm.planning.astar.window_search`),
+        or None when they lie in different parts of it."""
+        if self._kept_labels is None:
+            self._kept_labels = label4(self.grid.free)[0]
+        la = self._kept_labels[int(a[1]), int(a[0])]
+        if la == 0 or la != self._kept_labels[int(b[1]), int(b[0])]:
+            return None
+        found = window_search(self.grid.occupancy, cost, a, b, policy="igprm" if cost is not None else "prm")
+        return found if found.success else None
 
     def _exempt(self) -> np.ndarray | None:
         """The occupancy end-point joins may cross when the clearance band is blocked (None:
         :attr:`grid`'s own)."""
         bound = self.constraints
-        return bound.exempt if bound is not None and bound.band is not None and bound.hard else None
+        return bound.exempt if bound is not None and bound.exact else None
 
     def _refined(self, path: np.ndarray, cost_orig: np.ndarray | None) -> np.ndarray:
         """``path`` shortcut and smoothed on the original map under the same cost rule
@@ -370,11 +406,15 @@ class MapRoadmap:
     def _join(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
         """(anchor working point, original-pixel polyline from ``p`` to the anchor), or None."""
         w = self.resampling.to_working(p)
-        if point_free(self.working.occupancy, w):
+        exempt = self._exempt()
+        if exempt is None and point_free(self.working.occupancy, w):
             return w, p[None].copy()
+        if exempt is not None:
+            joined = self._join_kept(p, w, exempt)
+            if joined is not None:
+                return joined
         down = self.resampling.down
         radius = 4 * down + 2
-        exempt = self._exempt()
         while True:
             found = grid_join(self.grid.occupancy if exempt is None else exempt, self.working.occupancy,
                               self.resampling.down,
@@ -387,6 +427,29 @@ class MapRoadmap:
             if radius >= MAX_JOIN_RADIUS * down:
                 return None
             radius = min(2 * radius, MAX_JOIN_RADIUS * down)
+
+    def _join_kept(self, p: np.ndarray, w: np.ndarray, exempt: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """With the clearance band blocked: ``p`` itself when its cell keeps the clearance
+        and its working cell is free, else the shortest 8-connected path over ``exempt``'s
+        free cells to the nearest cell that keeps it (whose working cell is free; None when
+        there is none within :data:`MAX_JOIN_RADIUS` working px)."""
+        r, c = int(p[1]), int(p[0])
+        if not self.grid.occupancy[r, c] and point_free(self.working.occupancy, w):
+            return w, p[None].copy()
+        limit = MAX_JOIN_RADIUS * self.resampling.down
+        radius = 4 * self.resampling.down + 2
+        while True:
+            found = grid_join(exempt, self.grid.occupancy, 1, 1, p, radius)
+            if found is not None:
+                cells, (er, ec) = found
+                end = np.array([ec + 0.5, er + 0.5])
+                anchor = self.resampling.to_working(end)
+                if not point_free(self.working.occupancy, anchor):
+                    return None
+                return anchor, dedupe_path(np.concatenate([p[None], cells[:, ::-1] + 0.5]))
+            if radius >= limit:
+                return None
+            radius = min(2 * radius, limit)
 
     def _plan_working(self, a: np.ndarray, b: np.ndarray) -> PlanResult:
         """Roadmap query on the working map; when the roadmap leaves two points of one free
