@@ -256,7 +256,7 @@ def test_a_plan_reads_its_sentence_exactly_once(name, monkeypatch):
 
     calls = []
     real = reader._read
-    monkeypatch.setattr(reader, "_read", lambda text, table: calls.append(text) or real(text, table))
+    monkeypatch.setattr(reader, "_read", lambda text, table, *rest: calls.append(text) or real(text, table, *rest))
     grid, masks = two_rooms(1.0 if name == "synthetic" else 0.05)
     regions = regions_from_masks(masks, grid)
     r = build_map_roadmap(grid, "go through the east, carefully", model=name, regions=regions, nodes=300)

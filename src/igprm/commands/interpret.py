@@ -43,6 +43,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         "(default synthetic)")
     p.add_argument("--regions", help="regions file naming the map's places (YAML, GeoJSON, label image)")
     p.add_argument("--file", help="one sentence a line, or a JSON object {intent: [sentences]}")
+    p.add_argument("--max-speed", type=float, metavar="M/S",
+                   help="the robot's maximum speed: speeds said in m/s become percents of it")
     p.add_argument("--json", action="store_true", help="print one JSON object as the last line")
     p.set_defaults(func=run)
 
@@ -110,11 +112,18 @@ def _reading_line(reading: object) -> str:
     assert isinstance(reading, Reading)
     said = [f"{k} {v}" for k, v in reading.fields().items() if v is not None]
     said += [f"{k} {', '.join(getattr(reading, k))}" for k in ("avoid", "via") if getattr(reading, k)]
+    if reading.clearance_m is not None:
+        said.append(f"clearance {reading.clearance_m:g} m")
+    said += [f"{m:g} m from {name}" for name, m in reading.margins.items()]
+    said += [f"zone {z.place or 'whole route'}: {z.pace or 'pace unsaid'}"
+             + (f", {z.speed:g} % speed" if z.speed is not None else "") for z in reading.zones]
     line = "    reading: " + ("; ".join(said) or "nothing said about passage, pace, robot or places")
     if reading.ambiguous:
         line += f" (said both ways: {', '.join(reading.ambiguous)})"
     if reading.unknown_places:
         line += f"; unknown places: {', '.join(reading.unknown_places)}"
+    if reading.problems:
+        line += f"; problems: {'; '.join(reading.problems)}"
     if reading.not_understood:
         line += f"; not understood: {', '.join(map(repr, reading.not_understood))}"
     return line
@@ -124,12 +133,12 @@ def _verdict_line(refusal: str | None) -> str:
     return f"    refused: {refusal}" if refusal else "    planned as read"
 
 
-def _requests(texts: list[str], places: object | None) -> list:
+def _requests(texts: list[str], places: object | None, max_speed: float | None = None) -> list:
     """One :class:`igprm.costs.Request` per sentence: each is read once, with the places."""
     from igprm.costs import make_request
     from igprm.embed.base import check_instructions
 
-    return [make_request(t, regions=places) for t in check_instructions(texts)]
+    return [make_request(t, regions=places, max_speed=max_speed) for t in check_instructions(texts)]
 
 
 def run_building(args: argparse.Namespace, texts: list[str], places: object | None) -> int:
@@ -142,7 +151,7 @@ def run_building(args: argparse.Namespace, texts: list[str], places: object | No
         texts, expected = read_sentence_file(args.file, "building")
     from igprm.costs.gating import refusal
 
-    requests = _requests(texts, places)
+    requests = _requests(texts, places, getattr(args, "max_speed", None))
     readings = [r.reading for r in requests]
     rows = [{"text": q.text, "intent": reading_key(q.reading.fields()), "reading": q.reading.to_dict(),
              "refusal": refusal(q)} for q in requests]
@@ -169,7 +178,7 @@ def _paper_rows(args: argparse.Namespace, texts: list[str], places: object | Non
     from igprm.costs.gating import refusal
     from igprm.understanding.relevance import assess_relevance
 
-    requests = _requests(texts, places)
+    requests = _requests(texts, places, getattr(args, "max_speed", None))
     if Path(args.model).suffix == ".npz":  # a reader file: no cost network, its readout only
         from igprm.understanding.ensemble import paper_intent
 

@@ -50,7 +50,11 @@ def add_map_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--tile", type=int, default=DEFAULT_TILE,
                    help=f"largest window side predicted at once, working px (default {DEFAULT_TILE})")
     p.add_argument("--force", action="store_true",
-                   help="plan even when the instruction looks unrelated or ambiguous")
+                   help="plan even when the sentence is refused as not about the route, partly not understood "
+                        "or ambiguous (the reason goes into the result's notes)")
+    p.add_argument("--max-speed", type=float, metavar="M/S",
+                   help="the robot's maximum speed: speeds said in m/s ('no faster than 0.3 m/s') become "
+                        "percents of it (without it such a sentence is refused)")
     p.add_argument("--regions", metavar="FILE",
                    help="named places the sentence may name (YAML, GeoJSON, label image or Nav2 keepout "
                         "mask; docs/regions.md): 'stay out of the kitchen', 'go through the lobby'")
@@ -140,7 +144,8 @@ def plan_options(args: argparse.Namespace) -> Any:
 
     return PlanOptions(nodes=args.nodes, seed=args.seed, planner=args.planner, scale=args.scale,
                        density=args.density, k=args.k, tile=args.tile, force=args.force, progress=True,
-                       cost_source=args.cost_source, refine=not args.raw_path, strict_map=not args.lenient_map)
+                       cost_source=args.cost_source, refine=not args.raw_path, strict_map=not args.lenient_map,
+                       max_speed=args.max_speed)
 
 
 def layers_argument(args: argparse.Namespace) -> dict[str, str]:

@@ -12,8 +12,9 @@ rules, in order:
    refused (:class:`~igprm.errors.AmbiguousInstructionError`);
 3. **understanding**: a sentence with nothing about the route ("what's the weather like?",
    a question, only "thanks"), or with a clause about the route that the reader did not
-   understand ("keep to the left side of the corridor"), is refused
-   (:class:`~igprm.errors.NotUnderstoodError`) naming the clause.
+   understand ("keep to the left side of the corridor"), or with a quantity that cannot be
+   used (a negative or vague distance, one attached to nothing, an absolute speed without
+   ``--max-speed``), is refused (:class:`~igprm.errors.NotUnderstoodError`) naming the clause.
 
 Rules 2 and 3 give way to ``force`` (``--force``): the sentence is planned by what was read,
 and the reason goes into the verdict's notes. :func:`refusal` gives the one-line reason
@@ -69,6 +70,10 @@ def _understanding(request: Request) -> None:
     """Raise :class:`NotUnderstoodError` when the sentence says nothing about the route, or
     has a clause about the route the reader did not understand."""
     reading = request.reading
+    problems = tuple(getattr(reading, "problems", ()) or ())
+    if problems:
+        raise NotUnderstoodError("; ".join(problems) + " (or plan anyway with --force / force=True)",
+                                 tuple(getattr(reading, "not_understood", ()) or ()))
     missed = tuple(getattr(reading, "not_understood", ()) or ())
     off = set(getattr(reading, "off_route", ()) or ())
     if not getattr(reading, "about_route", True):

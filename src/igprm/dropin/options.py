@@ -47,6 +47,8 @@ class PlanOptions:
             "sentence" (the sentence's own embedding, the paper's protocol; paper models only).
         strict_map: read map YAMLs as Nav2's map_server does, refusing a missing required
             key (False: fill map_server's defaults with a warning, docs/maps.md).
+        max_speed: the robot's maximum speed in m/s (``--max-speed``): absolute speeds said in
+            the sentence ("no faster than 0.3 m/s") become percents of it; None refuses them.
     """
 
     nodes: int | None = None
@@ -63,8 +65,12 @@ class PlanOptions:
     refine: bool = True
     strict_map: bool = True
     conditioning: str = "reading"
+    max_speed: float | None = None
 
     def __post_init__(self) -> None:
+        from igprm.costs.request import check_max_speed
+
+        object.__setattr__(self, "max_speed", check_max_speed(self.max_speed))
         if self.planner not in PLANNERS:
             raise ParameterError(f"unknown planner {self.planner!r}; expected one of {', '.join(PLANNERS)}")
         if self.conditioning not in CONDITIONINGS:

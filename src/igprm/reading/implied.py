@@ -61,7 +61,13 @@ HAZARD_PHRASES = (("out", "of", "order"), ("out", "of", "service"), ("under", "c
                   ("wet", "paint"), ("fresh", "paint"))
 #: The route's own surface: its state concerns the whole way, not one place ("the floor is wet").
 GROUND_WORDS = frozenset("""floor floors ground surface surfaces tiles carpet road roads way ways
-route routes path paths everything everywhere it this that""".split())
+route routes path paths everywhere""".split())
+#: Subjects that stand for something said before or for nothing ("it is closed"): never a place span.
+PRONOUN_SUBJECTS = frozenset("it this that these those they there here everything anything something".split())
+#: Words of time and amount: "in five minutes" names no place.
+TIME_WORDS = frozenset("""second seconds minute minutes hour hours day days week weeks moment moments
+time times morning afternoon evening night today tonight tomorrow yesterday now later soon
+while bit""".split())
 #: Things carried: their state is the load's ("the tray is full of soup"), not a place's.
 CARRIED_WORDS = frozenset("""tray trays load loads cargo cart carts trolley box boxes parcel parcels
 package packages cup cups mug mugs glass glasses bottle bottles crate crates bin bins bag bags

@@ -30,10 +30,13 @@ from igprm.reading import grammar as g
 from igprm.reading.fields import FIELD_VALUES, FIELDS, Zone
 from igprm.reading.clauses import Item, clauses_of, has_cue, imperative, items_of
 from igprm.reading.coverage import is_filler, is_goal_talk, is_question, route_relevant
-from igprm.reading.implied import (CARRIED_WORDS, CLEAR_STATES, GROUND_WORDS, HAZARD_STATES, is_permission, place_roles as implied_role,
+from igprm.reading.implied import (CARRIED_WORDS, CLEAR_STATES, GROUND_WORDS, HAZARD_STATES, PRONOUN_SUBJECTS,
+                                   TIME_WORDS, is_permission, place_roles as implied_role,
                                    relational_mentions)
 from igprm.reading.lexicon import TYPO_FACTOR, Entry, lookup
 from igprm.reading.places import MAX_NAME_WORDS, PlaceTable, place_table
+from igprm.reading.quantities import scan as scan_quantities
+from igprm.reading.scoped import ZONE_PREPS, scoped
 from igprm.reading.tokens import PUNCT, Token, tokenize
 
 logger = logging.getLogger(__name__)
@@ -71,6 +74,9 @@ class Reading:
             (their texts, in order); pleasantries and filler are never listed.
         about_route: whether some clause of the sentence is about the route at all (a
             sentence that is not is refused by the gate, :mod:`igprm.costs.gating`).
+        problems: one-line messages about quantities that cannot be used (a negative or vague
+            distance, a distance attached to nothing, an absolute speed with no maximum
+            given); the gate refuses a sentence with any.
         relative_places: places named by their relation to a known place ("the room next to
             the lab"); also in ``unknown_places``, so they are refused by name.
         off_route: the clauses of ``not_understood`` that are not about the route (a remark
@@ -93,6 +99,7 @@ class Reading:
     zones: tuple[Zone, ...] = ()
     not_understood: tuple[str, ...] = ()
     about_route: bool = True
+    problems: tuple[str, ...] = ()
     relative_places: tuple[str, ...] = ()
     off_route: tuple[str, ...] = ()
 
@@ -465,32 +472,40 @@ def _decide(votes: list[_Vote]) -> tuple[dict[str, str | None], dict[str, float]
     return values, confidence, evidence, tuple(ambiguous)
 
 
-def read(text: str, places: Any = None) -> Reading:
+def read(text: str, places: Any = None, *, max_speed: float | None = None) -> Reading:
     """The :class:`Reading` of one instruction.
 
     Args:
         text: the instruction (at most :data:`igprm.embed.MAX_INSTRUCTION_CHARS` characters).
         places: None, a sequence of place names, a mapping name -> aliases, or an object
             with ``place_names()`` (a loaded regions file).
+        max_speed: the robot's maximum speed in m/s (``--max-speed``), which turns an
+            absolute speed said in the sentence ("0.3 m/s") into a percent; without it such a
+            speed is a problem the gate refuses.
 
     Raises:
         InstructionError: empty, whitespace-only, over-long or non-string text, or a bad
             ``places``.
     """
-    return _read(check_instruction(text), place_table(places))
+    return _read(check_instruction(text), place_table(places), max_speed)
 
 
-def read_many(texts: Iterable[str], places: Any = None) -> list[Reading]:
+def read_many(texts: Iterable[str], places: Any = None, *, max_speed: float | None = None) -> list[Reading]:
     """:func:`read` of each text (the place table is built once)."""
     if isinstance(texts, str):
         raise InstructionError("read_many() takes a sequence of instructions, got a single "
                                "string; use read()")
     table = place_table(places)
-    return [_read(check_instruction(t), table) for t in texts]
+    return [_read(check_instruction(t), table, max_speed) for t in texts]
 
 
-def _read(text: str, table: PlaceTable | None) -> Reading:
+def _read(text: str, table: PlaceTable | None, max_speed: float | None = None) -> Reading:
     tokens = tokenize(text)
+    found = scan_quantities(text)
+    problems: list[str] = [p.message for p in found.problems]
+    zones: list[Zone] = []
+    margins: dict[str, float] = {}
+    clearance: float | None = None
     items = items_of(tokens, table)
     has_steps = any(t.norm in g.STEP_WORDS for t in tokens)
     reader = _ClauseReader(text, tokens, has_steps)
@@ -505,7 +520,13 @@ def _read(text: str, table: PlaceTable | None) -> Reading:
     clauses = clauses_of(items)
     via_groups: list[list[_PlaceHit]] = []
     for index, (clause, negated) in enumerate(clauses):
-        v, h, s, mentioned = reader.read(clause, negated, index, last_passage)
+        lo, hi = tokens[clause[0].start].start, tokens[clause[-1].end - 1].end
+        said = [q for q in found.quantities if lo <= q.start < hi]
+        # the words of a quantity ("half speed", "two metres") are numbers, not field words
+        words_only = [it for it in clause if not any(q.start <= tokens[it.start].start < q.end for q in said)] \
+            if said else clause
+        v, h, s, mentioned = reader.read(words_only or clause, negated, index, last_passage)
+        unattached = [p.message for p in found.problems if lo <= p.start < hi]
         for first, k in relational_mentions(clause):
             span = reader.span(clause[first], clause[k])
             relative.append(span)
@@ -533,13 +554,32 @@ def _read(text: str, table: PlaceTable | None) -> Reading:
         if not h and not v and last_place is not None and role is None:
             h = reader.listed_places(clause, _OPPOSITE_ROLE[last_place] if negated else last_place)
             s = [hit.span for hit in h]
+        if said or any(vote.field == "pace" for vote in v):
+            got = scoped(clause, said, _clause_pace(v), {hit.name for hit in h if hit.kind == "avoid"}, max_speed)
+            if not got.zones and not any(it.kind == "place" for it in clause):
+                unnamed = _zone_spans(reader, clause)  # "slow down in the canteen", no such known place
+                if unnamed:
+                    h = h + unnamed
+                    got.drop_pace = True
+            if got.drop_pace:
+                v = [vote for vote in v if vote.field != "pace"]
+            h = h + [_PlaceHit("avoid", name, name, True) for name in got.avoid
+                     if not any(hit.name == name and hit.kind == "avoid" for hit in h)]
+            zones += got.zones
+            margins.update(got.margins)
+            clearance = got.clearance_m if got.clearance_m is not None else clearance
+            unattached += got.problems
+            if got.zones or got.margins or got.clearance_m is not None:
+                role = role or "ok"
+        problems += [m for m in unattached if m not in problems]
         if question:
             v, h, role = [], [], None
         votes += v
         hits += h
         spans += s
         via_groups.append([hit for hit in h if hit.kind == "via"])
-        understood = bool(v or h or role or any(r in reader.span(clause[0], clause[-1]) for r in relative))
+        understood = bool(v or h or role or any(r in reader.span(clause[0], clause[-1]) for r in relative)) \
+            and not unattached
         coverage.add(reader.span(clause[0], clause[-1]), clause, understood and not question)
         last_passage = mentioned or last_passage
         last_place = h[-1].kind if h else (None if v or has_cue(clause) else last_place)
@@ -573,7 +613,8 @@ def _read(text: str, table: PlaceTable | None) -> Reading:
                    avoid=tuple(avoid), via=tuple(via), confidence=confidence, evidence=evidence,
                    ambiguous=ambiguous, unknown_places=tuple(unknown), place_spans=tuple(seen_spans),
                    not_understood=tuple(coverage.not_understood), about_route=coverage.about_route and not question,
-                   relative_places=tuple(relative), off_route=tuple(coverage.off_route))
+                   relative_places=tuple(relative), off_route=tuple(coverage.off_route),
+                   zones=tuple(zones), margins=margins, clearance_m=clearance, problems=tuple(problems))
 
 
 _OPPOSITE_ROLE = {"avoid": "via", "via": "avoid"}
@@ -581,11 +622,23 @@ _OPPOSITE_ROLE = {"avoid": "via", "via": "avoid"}
 _ERRAND_PREPS = frozenset("from at with to in into by".split())
 
 
+def _zone_spans(reader: _ClauseReader, clause: list[Item]) -> list[_PlaceHit]:
+    """Unknown place spans after a zone preposition of a clause with a manner ("slow down in
+    the canteen" names "canteen"): refused by name like any unknown place."""
+    for k, it in enumerate(clause):
+        if it.norm in ZONE_PREPS:
+            hits = [h for h in reader._names(clause, k + 1, len(clause), "via") if not _not_a_place(h.span)]
+            if hits:
+                return hits
+    return []
+
+
 def _not_a_place(span: str) -> bool:
     """Whether a span's head noun is the route's own surface or a thing carried ("the floor",
     "the tray"): a state of it is not a place to avoid."""
     words = span.lower().split()
-    return not words or words[-1] in GROUND_WORDS or words[-1] in CARRIED_WORDS
+    return (not words or words[-1] in GROUND_WORDS or words[-1] in CARRIED_WORDS or words[0] in PRONOUN_SUBJECTS
+            or any(w in TIME_WORDS for w in words))
 
 
 def _unnamed_places(reader: _ClauseReader, clause: list[Item]) -> list[_PlaceHit]:
@@ -611,6 +664,17 @@ def _unnamed_places(reader: _ClauseReader, clause: list[Item]) -> list[_PlaceHit
         if hits:
             return hits
     return []
+
+
+def _clause_pace(votes: list[_Vote]) -> str | None:
+    """The pace a clause's own votes say (the heavier side), or None."""
+    weights = {"careful": 0.0, "rapid": 0.0}
+    for vote in votes:
+        if vote.field == "pace":
+            weights[vote.value] += vote.weight
+    if not any(weights.values()):
+        return None
+    return max(weights, key=weights.__getitem__)
 
 
 def _state_vote(vote: _Vote) -> bool:

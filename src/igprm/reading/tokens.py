@@ -11,7 +11,9 @@ from igprm.reading import grammar
 from igprm.reading.lexicon import Corrector, lexicon, stems
 
 _APOSTROPHES = "\u2019\u2018`\u00b4"
-_WORD = re.compile(r"[a-z0-9]+(?:'[a-z]+)?|[,;.!?:()\[\]/]|[\u2014\u2013]| - ")
+#: Words, decimal numbers ("0.3", "1,5") and unit fractions ("m/s", "km/h") as one token each, then
+#: clause punctuation.
+_WORD = re.compile(r"\d+(?:[.,]\d+)+|[a-z]{1,3}/[a-z]{1,3}\b|[a-z0-9]+(?:'[a-z]+)?|[,;.!?:()\[\]/]|[\u2014\u2013]| - ")
 #: Contractions whose stem changes; other "Xn't" become "X not".
 _IRREGULAR = {"won't": ("will", "not"), "can't": ("can", "not"), "shan't": ("shall", "not"),
               "ain't": ("is", "not")}
