@@ -315,3 +315,43 @@ def test_cli_speed_mask(tmp_path, monkeypatch, capsys):
 
     assert main([*common, "--instruction", "go", "--speed-mask", str(tmp_path / "x.pgm")]) == 1
     assert "--speed-mask must name a .yaml file" in capsys.readouterr().err
+
+
+def test_a_kept_passage_narrower_than_a_working_pixel_stays_open():
+    """A corridor whose kept part is one original cell wide (0.05 m, under the 0.1 m
+    working pixel of the expert rule) is the only way: the clearance is still kept, exactly."""
+    occ = np.zeros((40, 120), dtype=bool)
+    occ[[0, -1], :] = True
+    occ[:, [0, -1]] = True
+    occ[1:11, 40:81] = True
+    occ[20:39, 40:81] = True          # corridor rows 11..19: only row 15 is 0.25 m clear
+    grid = Grid(occ, 0.05, (0.0, 0.0, 0.0))
+    r = plan_on_map(grid, (10.5, 15.5), (110.5, 15.5), _request(clearance_m=0.25), pixels=True,
+                    cost_source="expert")
+    assert r.success and r.roadmap.resampling.down == 2
+    (entry,) = r.constraints["constraints"]
+    assert entry["how"] == "hard" and entry["honoured"] is True
+    assert r.length_m == pytest.approx(5.0, abs=0.05)
+
+
+def test_snap_moves_vertices_onto_kept_cells_of_their_block():
+    from igprm.dropin.constraints import snap_free
+
+    blocked = np.ones((4, 4), dtype=bool)
+    blocked[1, 0] = False
+    out = snap_free(np.array([[0.2, 0.3], [3.5, 3.5]]), blocked, 2)
+    assert out[0].tolist() == [0.5, 1.5]          # moved to the block's one kept cell
+    assert out[1].tolist() == [3.5, 3.5]          # a block without one: unchanged
+
+
+def test_plain_plans_are_unchanged_by_the_constraint_hooks():
+    """Without a clearance or margin the planning map is the places rule's (any-cell)."""
+    from igprm.dropin.constraints import planning_block
+    from igprm.resample import choose_resampling, resample_grid
+
+    grid, masks = rooms()
+    rs = choose_resampling(grid.resolution, 0.2)
+    working = resample_grid(grid, rs)
+    block, occ = planning_block(None, masks["kitchen"], grid, working.occupancy, rs)
+    blocked = Grid(grid.occupancy | masks["kitchen"], RES, grid.origin)
+    assert block is masks["kitchen"] and np.array_equal(occ, resample_grid(blocked, rs).occupancy)

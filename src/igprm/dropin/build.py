@@ -26,7 +26,7 @@ from igprm.costs.network import ModelRef
 from igprm.costs.places import PlaceRequest
 from igprm.costs.request import Request
 from igprm.dropin.constraints import (
-    CLEARANCE_NODE_DENSITY,
+    KEPT_NODE_DENSITY,
     Constraints,
     constraint_layout,
     planning_block,
@@ -201,8 +201,8 @@ def prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, model
     if free == 0:
         raise MapError(f"{label} has no free cell at the working scale {working.resolution:g} m/px")
     density = opts.density
-    if density is None and bound is not None and bound.band is not None and bound.hard:
-        density = CLEARANCE_NODE_DENSITY  # the kept space is narrow passages: denser (docs/dropin.md)
+    if density is None and bound is not None and bound.exact:
+        density = KEPT_NODE_DENSITY  # around a band or a dilated region: narrow passages, denser (docs/dropin.md)
     n = node_count(free, density, resolution=plan_working.resolution) if opts.nodes is None else opts.nodes
     roadmap = None
     if opts.planner != "astar":

@@ -45,11 +45,11 @@ from igprm.grid import Grid
 CAREFUL_MARGIN_M = 0.35
 #: Least cost of a band cell when the clearance is penalised instead of kept.
 BAND_PENALTY = 0.5
-#: Roadmap nodes per free working pixel of the map with the band blocked (unless a density
-#: or a node count is given): the space that keeps a clearance is mostly passages a few
-#: working pixels wide, where the default's cap of 3.2 nodes per free square metre leaves
-#: detours (measured: docs/dropin.md, "Distances and zones").
-CLEARANCE_NODE_DENSITY = 0.2
+#: Roadmap nodes per free working pixel of a map with the band or margin-dilated regions
+#: blocked (unless a density or a node count is given): the space left between them and the
+#: walls has many passages a few working pixels wide, where the default's cap of 3.2 nodes
+#: per free square metre leaves detours (measured: docs/dropin.md, "Distances and zones").
+KEPT_NODE_DENSITY = 0.2
 #: Spacing (original px) of the samples a path is measured at.
 SAMPLE_STEP = 0.25
 
