@@ -514,10 +514,12 @@ def _read(text: str, table: PlaceTable | None, max_speed: float | None = None) -
     spans: list[str] = []
     relative: list[str] = []
     coverage = _Coverage()
+    learned_off: set[str] = set()
     question = is_question([t.norm for t in tokens if t.norm not in PUNCT], text.rstrip().endswith("?"))
     last_passage: str | None = None
     last_place: str | None = None
     clauses = clauses_of(items)
+    instructs = any(imperative(c) for c, _ in clauses)  # some clause is an instruction
     via_groups: list[list[_PlaceHit]] = []
     for index, (clause, negated) in enumerate(clauses):
         lo, hi = tokens[clause[0].start].start, tokens[clause[-1].end - 1].end
@@ -572,6 +574,16 @@ def _read(text: str, table: PlaceTable | None, max_speed: float | None = None) -
             if got.zones or got.margins or got.clearance_m is not None:
                 role = role or "ok"
         problems += [m for m in unattached if m not in problems]
+        if not v and not h and role is None and _dismisses(clause):
+            role = "ok"  # "it doesn't matter how wide the gaps are": read, and it sets nothing
+        understood = bool(v or h or role or any(r in reader.span(clause[0], clause[-1]) for r in relative))
+        if not unattached and not is_filler(clause) and not (not understood and is_goal_talk(clause)):
+            learned = _learned(text, tokens, clause, lo, hi)
+            if learned is not None:
+                v, h, role, off = _apply_learned(learned, clause, reader, v, h, role, understood, index,
+                                                 instructs, bool(votes or hits) or index + 1 < len(clauses))
+                if off:
+                    learned_off.add(reader.span(clause[0], clause[-1]))
         if question:
             v, h, role = [], [], None
         votes += v
@@ -580,7 +592,8 @@ def _read(text: str, table: PlaceTable | None, max_speed: float | None = None) -
         via_groups.append([hit for hit in h if hit.kind == "via"])
         understood = bool(v or h or role or any(r in reader.span(clause[0], clause[-1]) for r in relative)) \
             and not unattached
-        coverage.add(reader.span(clause[0], clause[-1]), clause, understood and not question)
+        span = reader.span(clause[0], clause[-1])
+        coverage.add(span, clause, understood and not question, off=span in learned_off)
         last_passage = mentioned or last_passage
         last_place = h[-1].kind if h else (None if v or has_cue(clause) else last_place)
     values, confidence, evidence, ambiguous = _decide(votes)
@@ -666,6 +679,85 @@ def _unnamed_places(reader: _ClauseReader, clause: list[Item]) -> list[_PlaceHit
     return []
 
 
+#: The learned layer's guess is used only at least this sure (calibrated probability).
+LEARNED_MIN = 0.6
+#: ... at least this sure in a sentence whose other clauses the rules read (a clause beside them
+#: is more often a reason than a command: "stay in the open, people need to see you").
+LEARNED_BESIDE = 0.9
+#: ... and overrides words the lexicon read in a sentence with no instruction only this sure.
+LEARNED_VETO = 0.9
+_LABEL_FIELDS = {"wide": ("passage", "wide"), "narrow": ("passage", "narrow"), "careful": ("pace", "careful"),
+                 "rapid": ("pace", "rapid"), "wheeled": ("robot", "wheeled"), "legged": ("robot", "legged")}
+
+
+def _learned(text: str, tokens: list[Token], clause: list[Item], lo: int, hi: int) -> Any:
+    """The learned layer's :class:`~igprm.reading.clausemodel.ClauseGuess` of a clause (its
+    text lower-cased, known places as ``PLACE``), or None when the model cannot be loaded."""
+    from igprm.errors import ModelError
+    from igprm.reading import clausemodel
+
+    parts, at = [], lo
+    for it in clause:
+        if it.kind == "place":
+            a, b = tokens[it.start].start, tokens[it.end - 1].end
+            parts += [text[at:a], " PLACE "]
+            at = b
+    parts.append(text[at:hi])
+    clause_text = " ".join("".join(parts).split())
+    try:
+        return clausemodel.guess(_lower_keep(clause_text))
+    except ModelError as exc:  # a broken install: the rules alone, said once
+        if not _LEARNED_WARNED:
+            logger.warning("the reader's learned layer is unavailable (%s); reading by rules alone", exc)
+            _LEARNED_WARNED.append(True)
+        return None
+
+
+_LEARNED_WARNED: list[bool] = []
+
+
+def _lower_keep(clause_text: str) -> str:
+    """Lower case, except the ``PLACE`` placeholder."""
+    return " ".join(w if w == "PLACE" else w.lower() for w in clause_text.split())
+
+
+def _apply_learned(guess: Any, clause: list[Item], reader: _ClauseReader, v: list[_Vote], h: list[_PlaceHit],
+                   role: str | None, understood: bool, index: int, instructs: bool, read_beside: bool
+                   ) -> tuple[list[_Vote], list[_PlaceHit], str | None, bool]:
+    """(votes, hits, role, off the route) of a clause after the learned layer's guess: it
+    reads a clause the rules left unread, and vetoes field words the lexicon found in a
+    sentence with no instruction in it that is not about the route ("fast food is
+    unhealthy"); ``instructs``: whether some clause of the sentence is an instruction;
+    ``read_beside``: whether the rules read another clause of the sentence."""
+    label, prob = guess.label, guess.prob
+    places = [it for it in clause if it.kind == "place"]
+    if understood:
+        if label == "offtopic" and prob >= LEARNED_VETO and v and not h and not places and not instructs:
+            return [], [], None, True
+        return v, h, role, False
+    if prob < (LEARNED_BESIDE if read_beside else LEARNED_MIN):
+        return v, h, role, False
+    span = reader.span(clause[0], clause[-1])
+    if label in _LABEL_FIELDS:
+        field_, value = _LABEL_FIELDS[label]
+        return [_Vote(field_, value, RULE_WEIGHT * prob, span, index)], h, role, False
+    if label in ("avoid_place", "via_place") and places:
+        kind = "avoid" if label == "avoid_place" else "via"
+        return v, [_PlaceHit(kind, it.place or "", reader.span(it), True) for it in places], kind, False
+    if label == "place_ok" and places:
+        return v, h, "ok", False
+    if label == "goal":
+        return v, h, "ok", False
+    return v, h, role, label == "offtopic"
+
+
+def _dismisses(clause: list[Item]) -> bool:
+    """Whether a clause says something does not matter or is fine ("never mind the gaps",
+    "the small ones are fine"): a dismissal, ignore or leave cue of the grammar."""
+    return any(it.kind == "cue" and it.cue is not None and it.cue.kind in ("dismiss", "postdismiss", "ignore", "ok")
+               for it in clause)
+
+
 def _clause_pace(votes: list[_Vote]) -> str | None:
     """The pace a clause's own votes say (the heavier side), or None."""
     weights = {"careful": 0.0, "rapid": 0.0}
@@ -708,7 +800,8 @@ class _Coverage:
         self.off_route: list[str] = []
         self.about_route = False
 
-    def add(self, text: str, clause: list[Item], understood: bool) -> None:
+    def add(self, text: str, clause: list[Item], understood: bool, off: bool = False) -> None:
+        """Count one clause: ``off`` when the learned layer judged it not about the route."""
         if understood:
             self.about_route = True
         elif is_filler(clause):
@@ -717,7 +810,7 @@ class _Coverage:
             self.about_route = True
         else:
             self.not_understood.append(text)
-            if route_relevant(clause):
+            if not off and route_relevant(clause):
                 self.about_route = True
             else:
                 self.off_route.append(text)
