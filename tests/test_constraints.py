@@ -355,3 +355,30 @@ def test_plain_plans_are_unchanged_by_the_constraint_hooks():
     block, occ = planning_block(None, masks["kitchen"], grid, working.occupancy, rs)
     blocked = Grid(grid.occupancy | masks["kitchen"], RES, grid.origin)
     assert block is masks["kitchen"] and np.array_equal(occ, resample_grid(blocked, rs).occupancy)
+
+
+def test_a_margin_that_closes_the_door_is_penalised_and_the_clearance_kept():
+    grid, masks = rooms()
+    door = np.zeros_like(grid.occupancy)
+    door[10:50, 44:56] = True          # the door region; with a 0.5 m margin nothing gets past
+    masks = {**masks, "door": door}
+    regions = regions_from_masks(masks, grid)
+    r = _plan(grid, _request(avoid=("door",), margins={"door": 0.5}, clearance_m=0.5), regions, nodes=400)
+    assert r.success and r.places["mode"] == "penalised"
+    clearance, margin = r.constraints["constraints"]
+    assert clearance["how"] == "hard" and clearance["honoured"] is True
+    assert margin["honoured"] is False and r.closest_m["door"] == 0.0
+    assert any("could not be made impassable" in n for n in r.notes)
+    assert not any("narrower than the clearance" in n for n in r.notes)
+
+
+def test_both_relaxed_when_neither_can_be_kept():
+    grid, masks = rooms(door_px=8)    # 0.8 m door: 1 m clearance cannot pass, nor a door margin
+    door = np.zeros_like(grid.occupancy)
+    door[20:40, 44:56] = True
+    regions = regions_from_masks({**masks, "door": door}, grid)
+    r = _plan(grid, _request(avoid=("door",), margins={"door": 0.3}, clearance_m=1.0), regions, nodes=400)
+    assert r.success and r.places["mode"] == "penalised"
+    assert r.constraints["constraints"][0]["how"] == "penalised"
+    assert any("narrower than the clearance" in n for n in r.notes)
+    assert any("could not be made impassable" in n for n in r.notes)

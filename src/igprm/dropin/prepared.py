@@ -104,6 +104,7 @@ class MapRoadmap:
     constraints: ConstraintLayout | None = None
     _relaxed_map: "MapRoadmap | None" = field(default=None, init=False, repr=False)
     _kept_labels: np.ndarray | None = field(default=None, init=False, repr=False)
+    _places_map: "MapRoadmap | None" = field(default=None, init=False, repr=False)
     _orig_maps: CollisionMaps | None = field(default=None, init=False, repr=False)
     _fallback: "MapRoadmap | None" = field(default=None, init=False, repr=False)
     _refiner: Any = field(default=None, init=False, repr=False)
@@ -173,6 +174,14 @@ class MapRoadmap:
             relaxed = self._relaxed()._answer(s, g, coords)
             if relaxed.success or result is None:
                 result, mode = relaxed, "penalised"
+            gave_up_places = self.places is not None and self.places.mode == "impassable" and \
+                (relaxed.places or {}).get("mode") == "penalised"
+            if keeps and gave_up_places:  # the avoided regions fail on their own: keep the clearance
+                kept = self._through(self._places_relaxed(), s, g, coords)
+                if kept.success:
+                    kept.notes.append(f"the avoided regions could not be made impassable ({why}); they were "
+                                      "strongly penalised instead")
+                    result, mode = kept, "hard"
         if bound is not None:
             result.constraints = measure(bound, result.path_pixels if result.success else None, mode)
             if mode == "penalised" and result.success:
@@ -206,6 +215,35 @@ class MapRoadmap:
                 refine=self.refine, places=self.places, regions=self.regions,
                 base_grid=loaded if grid is not loaded else None, notes=self.notes)
         return self._relaxed_map
+
+    def _places_relaxed(self) -> "MapRoadmap":
+        """The same map with the clearance band still blocked (exact, as this one) and the
+        avoided regions unblocked at cost 1, grid A*: where the regions fail on their own."""
+        if self._places_map is None:
+            from dataclasses import replace
+
+            from igprm.dropin.constraints import band_working
+            from igprm.dropin.places import blocked_grid
+
+            bound = self.constraints
+            assert bound is not None and bound.band is not None and self.places is not None
+            loaded = self.loaded_grid
+            plain = resample_grid(loaded, self.resampling)
+            working = Grid(band_working(bound.band, loaded.occupancy, self.resampling, plain.occupancy),
+                           plain.resolution, plain.origin, layers=dict(plain.layers))
+            cost = self.cost  # the composed cost: 1 in the avoided regions
+            if cost is None:
+                from igprm.resample import cost_to_working
+
+                cost = cost_to_working(self.places.avoid_mask().astype(np.float32), self.resampling)
+            self._places_map = MapRoadmap(
+                grid=blocked_grid(loaded, bound.band), resampling=self.resampling, cost=cost, roadmap=None,
+                planner="astar", map_hash=self.map_hash, instruction=self.instruction, model_name=self.model_name,
+                model_hash=self.model_hash, cost_source=self.cost_source, default_pixels=self.default_pixels,
+                seed=self.seed, timings=self.timings, working=working, interpretation=self.interpretation,
+                refine=self.refine, places=penalised(self.places), regions=self.regions, base_grid=loaded,
+                notes=self.notes, constraints=replace(bound, exempt=loaded.occupancy, exact=True))
+        return self._places_map
 
     @property
     def loaded_grid(self) -> Grid:
@@ -331,9 +369,11 @@ class MapRoadmap:
         assert layout_ is not None
         if layout_.mode == "impassable":
             inside = [name for name, p in (("start", s), ("goal", g)) if not check_not_inside(layout_, p)]
+            bound = self.constraints
+            band_first = bound is not None and bound.band is not None and bound.hard
             if not inside:
                 result = self._through(self, s, g, coords)
-                if result.success:
+                if result.success or band_first:  # the clearance is relaxed first (:meth:`_answer`)
                     return result
                 why = result.message
             else:
