@@ -23,6 +23,11 @@ def reading_words(reading: dict[str, Any] | None) -> str:
              if reading.get(k)]
     if reading.get("clearance_m"):
         parts.append(f"clearance {reading['clearance_m']:g} m")
+    for place, metres in (reading.get("margins") or {}).items():
+        parts.append(f"{metres:g} m from {place}")
+    for zone in reading.get("zones") or ():
+        manner = f"{zone['speed']:g} % speed" if zone.get("speed") is not None else (zone.get("pace") or "zone")
+        parts.append(f"{manner} in {zone['place']}" if zone.get("place") else manner)
     if reading.get("avoid"):
         parts.append("avoid " + ", ".join(reading["avoid"]))
     if reading.get("via"):
