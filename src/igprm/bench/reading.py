@@ -28,8 +28,11 @@ Reports (``--json``: one JSON object as the last line):
 * ``zones_category``: ``{n, exact}`` of the scoped manners and distances (issue 23), reported
   apart until that issue lands;
 * ``baselines``: ``{name: the same keys}``, the recorded figures of earlier readers
-  (``igprm/bench/data/reading_baselines.json``; today only the lexicon reader as released
-  before issue 22), so that a changed reader is compared with what it replaced;
+  (``igprm/bench/data/reading_baselines.json``: the lexicon reader as released before issue
+  22), so that a changed reader is compared with what it replaced, and each layer of
+  today's reader alone, measured in the same run (``rules layer alone (this run)``: lexicon,
+  grammar, implied states and errands, quantities; ``learned layer alone (this run)``: the
+  clause classifier on every clause);
 * also ``bench``, ``corpus`` (path, version, sha256, sentence count), ``categories``
   (``{category: {n, refused, exact}}``) and ``unsupported_named`` (share of the unsupported
   sentences refused with a message naming the expected clause or place).
@@ -131,6 +134,22 @@ def lexicon_reader(text: str, regions: Any) -> Outcome:
     except IgprmError as exc:
         return Outcome(True, str(exc))
     return Outcome(False, "", _reading_fields(request.reading))
+
+
+def layer_reader(layers: str) -> Callable[[str, Any], Outcome]:
+    """Today's reader with one layer alone (:func:`igprm.reading.reader.reading_layers`):
+    "rules" or "learned"."""
+    from igprm.reading.reader import reading_layers
+
+    def read_with(text: str, regions: Any) -> Outcome:
+        with reading_layers(layers):
+            return lexicon_reader(text, regions)
+
+    return read_with
+
+
+#: Each layer of today's reader alone, measured in the same run: {baseline name: layers}.
+LAYER_BASELINES = {"rules layer alone (this run)": "rules", "learned layer alone (this run)": "learned"}
 
 
 def _zone_key(z: dict[str, Any]) -> tuple:
@@ -251,6 +270,10 @@ def run_reading_benchmark(*, corpus_path: Path | str | None = None, repeats: int
     result: dict[str, Any] = {"bench": "reading"}
     result.update(score(corpus["sentences"], outcomes))
     result["baselines"] = load_baselines(baselines_path)
+    if reader is None:  # the product's reader: each of its layers alone beside it
+        for name, layers in LAYER_BASELINES.items():
+            figures = score(corpus["sentences"], run_reader(layer_reader(layers), corpus, repeats=1))
+            result["baselines"][name] = {k: figures[k] for k in RESULT_KEYS}
     result["corpus"] = {"path": str(path), "version": corpus.get("version"), "frozen": corpus.get("frozen"),
                         "sha256": hashlib.sha256(path.read_bytes()).hexdigest(), "n": len(corpus["sentences"])}
     return result

@@ -19,10 +19,12 @@ How a sentence is read (docs/reading.md has the full rules):
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
+from contextvars import ContextVar
 from dataclasses import dataclass, field as dc_field
-from typing import Any, Iterable
+from typing import Any, Iterable, Iterator
 
 from igprm.errors import InstructionError
 from igprm.instructions.text import check_instruction
@@ -40,6 +42,25 @@ from igprm.reading.scoped import ZONE_PREPS, scoped
 from igprm.reading.tokens import PUNCT, Token, tokenize
 
 logger = logging.getLogger(__name__)
+
+#: The reader's layers: "rules" (lexicon, grammar, implied states and errands, quantities) and
+#: "learned" (the clause classifier, :mod:`igprm.reading.clausemodel`); "all" is the product.
+LAYERS = ("all", "rules", "learned")
+_LAYERS: ContextVar[str] = ContextVar("igprm_reading_layers", default="all")
+
+
+@contextlib.contextmanager
+def reading_layers(layers: str) -> Iterator[None]:
+    """Read with one layer alone inside the block (``"rules"`` or ``"learned"``; ``"all"`` is
+    the default), to measure what each contributes (``igprm bench reading``)."""
+    if layers not in LAYERS:
+        raise InstructionError(f"unknown reader layers {layers!r}; expected one of {', '.join(LAYERS)}")
+    token = _LAYERS.set(layers)
+    try:
+        yield
+    finally:
+        _LAYERS.reset(token)
+
 
 _OPPOSITE = {"wide": "narrow", "narrow": "wide", "rapid": "careful", "careful": "rapid",
              "wheeled": "legged", "legged": "wheeled"}
@@ -519,6 +540,7 @@ def _read(text: str, table: PlaceTable | None, max_speed: float | None = None) -
     last_passage: str | None = None
     last_place: str | None = None
     clauses = clauses_of(items)
+    layers = _LAYERS.get()
     instructs = any(imperative(c) for c, _ in clauses)  # some clause is an instruction
     via_groups: list[list[_PlaceHit]] = []
     for index, (clause, negated) in enumerate(clauses):
@@ -577,11 +599,15 @@ def _read(text: str, table: PlaceTable | None, max_speed: float | None = None) -
         if not v and not h and role is None and _dismisses(clause):
             role = "ok"  # "it doesn't matter how wide the gaps are": read, and it sets nothing
         understood = bool(v or h or role or any(r in reader.span(clause[0], clause[-1]) for r in relative))
-        if not unattached and not is_filler(clause) and not (not understood and is_goal_talk(clause)):
+        if layers == "learned":  # the learned layer alone: the rules' reading of the clause is dropped
+            v, h, role, understood = [], [], None, False
+        if layers != "rules" and not unattached and not is_filler(clause) \
+                and not (not understood and is_goal_talk(clause)):
             learned = _learned(text, tokens, clause, lo, hi)
             if learned is not None:
                 v, h, role, off = _apply_learned(learned, clause, reader, v, h, role, understood, index,
-                                                 instructs, bool(votes or hits) or index + 1 < len(clauses))
+                                                 instructs, layers == "all" and (bool(votes or hits)
+                                                                                 or index + 1 < len(clauses)))
                 if off:
                     learned_off.add(reader.span(clause[0], clause[-1]))
         if question:
