@@ -38,19 +38,24 @@ _MAX_BLOCKS = 1 << 20
 
 
 def _hilbert_index(side: int, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Position along the Hilbert curve over a ``side`` x ``side`` grid (side a power of 2)."""
-    x, y = x.copy(), y.copy()
+    """Position along the Hilbert curve over a ``side`` x ``side`` grid (side a power of 2),
+    int64. The quadrant flips and swaps are selections (``np.where``) on 32-bit coordinates
+    rather than masked assignments: the same curve, about twice as fast (once per map shape
+    and process: a fresh plan on Willow orders 275,000 cells)."""
+    dt = np.int32 if side <= (1 << 30) else np.int64
+    x, y = x.astype(dt, copy=True), y.astype(dt, copy=True)
     d = np.zeros(x.shape, dtype=np.int64)
+    top = dt(side - 1)
     s = side // 2
     while s > 0:
         rx = (x & s) > 0
         ry = (y & s) > 0
-        d += s * s * ((3 * rx.astype(np.int64)) ^ ry.astype(np.int64))
+        d += ((rx.view(np.uint8) * np.uint8(3)) ^ ry.view(np.uint8)) * np.int64(s * s)
         flip = ~ry & rx
-        x[flip] = side - 1 - x[flip]
-        y[flip] = side - 1 - y[flip]
-        swap = ~ry
-        x[swap], y[swap] = y[swap], x[swap]
+        fx = np.where(flip, top - x, x)
+        fy = np.where(flip, top - y, y)
+        x = np.where(ry, fx, fy)      # swap x and y where ry is False
+        y = np.where(ry, fy, fx)
         s //= 2
     return d
 
