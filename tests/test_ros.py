@@ -71,7 +71,8 @@ def test_stay_out_of_the_kitchen_over_dds(willow):
                                     "goal_occupied": "GOAL_OCCUPIED", "start_occupied": "START_OCCUPIED",
                                     "invalid_planner": "INVALID_PLANNER", "tf_error": "TF_ERROR"}
     refused = out["refused_reading"]
-    assert refused["refused"] == "instruction" and "bathroom" in refused["refusal"] and refused["reading"] is None
+    assert refused["refused"] == "instruction" and "bathroom" in refused["refusal"]
+    assert refused["reading"]["unknown_places"] == ["bathroom"]
     assert out["refused_action"]["error"] == "NO_VALID_PATH"
     assert out["refused_action"]["error_msg"] == refused["refusal"]
     assert out["places"] == 20  # ten regions: an outline and a label each

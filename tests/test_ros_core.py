@@ -216,11 +216,17 @@ def test_state_reads_a_sentence_once_and_refuses_a_bad_one(small_map):
                          ("take the wide and the narrow passages", "opposite")):
         state.set_instruction(text)
         report = state.report()
-        assert report["refused"] == "instruction" and needle in report["refusal"] and report["reading"] is None
+        assert report["refused"] == "instruction" and needle in report["refusal"]
+        # the reading is shown beside the refusal where the sentence can be read at all
+        assert (report["reading"] is None) == (text == "")
         assert state.masks() == {}
         with pytest.raises(PlanFailure) as info:
             state.plan((1.0, 1.0), (1.0, 7.0))
         assert info.value.code == "NO_VALID_PATH" and needle in str(info.value)
+    state.set_instruction("what is the weather like?")
+    report = state.report()
+    assert "nothing about the route" in report["refusal"]
+    assert report["reading"]["not_understood"] == ["what is the weather like"]
     state.set_instruction(None)  # no sentence: the shortest path, cost mask 0
     assert state.plan((1.0, 1.0), (1.0, 7.0)).success
     assert int(state.masks()["keepout"].max()) == 0

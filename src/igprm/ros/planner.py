@@ -148,6 +148,7 @@ class PlannerState:
         except IgprmError as exc:
             self.prepared, self.prepare_ms = None, (time.perf_counter() - t) * 1e3
             self.refuse("instruction" if self.instruction is not None else "map", one_line(exc))
+            self._refused_reading = self._read_alone()
             return
         self.prepare_ms = (time.perf_counter() - t) * 1e3
         self.prepared = prepared
@@ -220,12 +221,28 @@ class PlannerState:
 
     # ------------------------------------------------------------------ outputs
     def reading(self) -> dict[str, Any] | None:
-        """The structured reading of the prepared sentence (None without one)."""
+        """The structured reading of the prepared sentence, or of the refused one (what was
+        and was not understood: its ``not_understood`` names the clauses); None without one."""
+        if self.refused == "instruction":
+            return getattr(self, "_refused_reading", None)
         info = getattr(self.prepared, "interpretation", None) or {}
         return info.get("reading")
 
+    def _read_alone(self) -> dict[str, Any] | None:
+        """The reading of the current sentence made as the planner makes it, for a refusal
+        (None when the sentence itself cannot be read: empty, too long)."""
+        if self.instruction is None:
+            return None
+        from igprm.costs import make_request
+
+        try:
+            return make_request(self.instruction, regions=self.regions).reading.to_dict()
+        except IgprmError:
+            return None
+
     def report(self, refused: str | None = None, refusal: str | None = None) -> dict[str, Any]:
-        """The JSON of /igprm/reading: ``instruction``, ``reading`` (null when refused),
+        """The JSON of /igprm/reading: ``instruction``, ``reading`` (also for a refused
+        sentence, where it can be read),
         ``refusal`` (null or the one-line reason), ``refused`` (which input: "map",
         "instruction", or the message of this event given as ``refused``/``refusal``: "goal",
         "start", "request"), ``map`` (null before one) and ``prepare_ms``."""
@@ -234,7 +251,7 @@ class PlannerState:
             refused, refusal = self.refused, self.refusal
         return {
             "instruction": self.instruction,
-            "reading": self.reading() if self.refused != "instruction" else None,
+            "reading": self.reading(),
             "refusal": refusal,
             "refused": refused,
             "map": None if grid is None else {"width": grid.width, "height": grid.height,
