@@ -295,6 +295,8 @@ class MapRoadmap:
         (``pre``, ``post``: from a start or goal inside the band to the nearest kept cell)
         are added after the checks and the refinement."""
         path, repaired, exact = None, 0, None
+        if plan.success and self.roadmap is not None and plan.planner != "astar":
+            plan = self._cheaper_on_grid(plan)
         if plan.success:
             core = snap_free(self.resampling.to_original(plan.path), self.grid.occupancy, self.resampling.down)
             core[0], core[-1] = pre[-1], post[-1]
@@ -314,6 +316,18 @@ class MapRoadmap:
         if exact is not None and self.roadmap is not None:
             out.message = out.message.replace("joined along the working grid", "joined along the original map's grid")
         return out
+
+    def _cheaper_on_grid(self, plan: PlanResult) -> PlanResult:
+        """The roadmap's plan, or the working map's least-cost grid path between its ends
+        where that is cheaper: the space left beside a band or a dilated region has gaps a
+        working pixel or two wide, which roadmap edges rarely pass (docs/dropin.md)."""
+        policy = "igprm" if self.planner == "igprm" and self.cost is not None else "prm"
+        grid = window_search(self.working.occupancy, self.cost if policy == "igprm" else None, plan.path[0],
+                             plan.path[-1], policy=policy)
+        if grid.success and grid.cost < plan.cost * (1.0 - 1e-6):
+            return PlanResult(True, grid.path, grid.length, grid.cost, plan.planner, plan.nodes, plan.edges,
+                              plan.timings, plan.message + "; a grid path on the working map was cheaper")
+        return plan
 
     def _kept_grid(self, a: np.ndarray, b: np.ndarray, cost: np.ndarray | None) -> PlanResult | None:
         """The least-cost 8-connected grid path between two kept original points on the
