@@ -382,3 +382,13 @@ def test_both_relaxed_when_neither_can_be_kept():
     assert r.constraints["constraints"][0]["how"] == "penalised"
     assert any("narrower than the clearance" in n for n in r.notes)
     assert any("could not be made impassable" in n for n in r.notes)
+
+
+def test_a_saved_roadmap_says_it_does_not_keep_the_constraints(tmp_path):
+    from igprm.dropin import build_map_roadmap, load_map_roadmap, save_map_roadmap
+    from igprm.dropin.storage import UNSAVED_CONSTRAINTS
+
+    grid, _ = rooms()
+    save_map_roadmap(build_map_roadmap(grid, _request(clearance_m=0.5), cost_source="expert"), tmp_path / "r.npz")
+    r = load_map_roadmap(tmp_path / "r.npz").query(START, GOAL, pixels=True)
+    assert r.success and UNSAVED_CONSTRAINTS in r.notes

@@ -40,6 +40,10 @@ from igprm.planning.roadmap import Roadmap
 from igprm.resample import Resampling, resample_grid
 
 logger = logging.getLogger(__name__)
+#: The note a roadmap file carries when its sentence said a clearance, margins or zones,
+#: which the file does not keep (docs/dropin.md).
+UNSAVED_CONSTRAINTS = ("this roadmap file does not keep the sentence's clearance, margins and zones: "
+                       "queries on it plan without them")
 
 FORMAT = "igprm.roadmap"
 FORMAT_VERSION = 1
@@ -71,7 +75,8 @@ def save_map_roadmap(prepared: Any, path: PathLike) -> Path:
         "floor": rm.floor, "step": rm.step, "down": prepared.resampling.down, "up": prepared.resampling.up,
         "default_pixels": bool(prepared.default_pixels), "build_ms": rm.build_ms,
         "build_timings": dict(prepared.timings), "refine": bool(prepared.refine), "repair": bool(rm.repair),
-        "notes": list(prepared.notes), "interpretation": prepared.interpretation,
+        "notes": list(prepared.notes) + ([UNSAVED_CONSTRAINTS] if prepared.constraints is not None else []),
+        "interpretation": prepared.interpretation,
     }
     arrays: dict[str, np.ndarray] = {
         "occupancy": np.packbits(grid.occupancy, axis=1),
