@@ -52,7 +52,12 @@ whom whose which has have had will shall isnt arent doesnt didnt wasnt""".split(
 #: Request forms: "could you ...?", "can we ...?" ask for an action, not an answer.
 REQUEST_HEADS = (("can", "you"), ("could", "you"), ("would", "you"), ("will", "you"), ("can", "we"),
                  ("could", "we"), ("shall", "we"), ("would", "you", "mind"), ("can", "i", "ask", "you"),
-                 ("do", "you", "mind"), ("how", "about"), ("what", "about"), ("why", "not"))
+                 ("do", "you", "mind"), ("how", "about"), ("what", "about"), ("why", "not"), ("mind",),
+                 ("maybe",), ("perhaps",), ("please",), ("any", "chance"))
+#: Request forms anywhere in a question ("would it be possible to ...", "is there any way you
+#: could ...", "do you think you could ...").
+REQUEST_INSIDE = (("you", "could"), ("you", "can"), ("you", "would"), ("possible", "to"), ("any", "chance"),
+                  ("we", "could"), ("we", "can"), ("able", "to"))
 
 
 def _words(items: Sequence) -> list[str]:
@@ -80,6 +85,8 @@ def is_question(words: Sequence[str], ends_with_question_mark: bool) -> bool:
     if not words:
         return False
     if any(tuple(words[:len(h)]) == h for h in REQUEST_HEADS):
+        return False
+    if any(tuple(words[i:i + len(h)]) == h for h in REQUEST_INSIDE for i in range(len(words))):
         return False
     return ends_with_question_mark or (words[0] in QUESTION_STARTS and words[0] not in ("do", "will"))
 

@@ -33,7 +33,7 @@ closed shut locked sealed barricaded cordoned taped fenced roped boarded busy cr
 heaving rammed full occupied booked reserved dangerous unsafe hazardous risky toxic smoky
 dusty fumy noisy dark unlit broken damaged collapsed cracked leaking leaky overflowing
 contaminated quarantined restricted private evacuated inaccessible impassable condemned
-off-limits forbidden prohibited banned chaotic hectic mobbed swamped jammed overrun cramped
+off-limits forbidden prohibited banned chaotic hectic mobbed swamped jammed overrun
 stuffy hot freezing burning flooded spilled spilt littered strewn puddled unstable
 disinfected sanitised sanitized fumigated waxed mopped polished painted varnished sprayed
 scrubbed hosed renovated refurbished demolished excavated sterile unsafe""".split())
@@ -58,7 +58,7 @@ HAZARD_PHRASES = (("out", "of", "order"), ("out", "of", "service"), ("under", "c
                   ("being", "cleaned"), ("no", "entry"), ("do", "not", "enter"), ("not", "safe"),
                   ("shut", "down"), ("closed", "off"), ("blocked", "off"), ("sealed", "off"),
                   ("cordoned", "off"), ("roped", "off"), ("fenced", "off"), ("taped", "off"),
-                  ("wet", "paint"), ("fresh", "paint"))
+                  ("wet", "paint"), ("fresh", "paint"), ("a", "miss"), ("a", "wide", "berth"), ("a", "berth"))
 #: The route's own surface: its state concerns the whole way, not one place ("the floor is wet").
 GROUND_WORDS = frozenset("""floor floors ground surface surfaces tiles carpet road roads way ways
 route routes path paths everywhere""".split())
@@ -157,6 +157,17 @@ def state_of(items: Sequence) -> str | None:
             words, (("do", "not", "enter"), ("no", "entry"), ("not", "safe")))
         last = last or ("ok" if phrase_neg else "avoid")
     return last
+
+
+def has_avoid_cue(items: Sequence) -> bool:
+    """Whether a clause says "avoid" itself (an avoid cue before its place: "avoid the lab",
+    "stay out of the lab"), rather than a state after it ("the lab is off limits")."""
+    for it in items:
+        if it.kind == "place":
+            return False
+        if it.kind == "cue" and it.cue is not None and it.cue.place == "avoid" and it.cue.kind != "postneg":
+            return True
+    return False
 
 
 def is_permission(items: Sequence) -> bool:

@@ -33,9 +33,9 @@ from igprm.reading.fields import FIELD_VALUES, FIELDS, Zone
 from igprm.reading.clauses import Item, clauses_of, has_cue, imperative, items_of
 from igprm.reading.coverage import is_filler, is_goal_talk, is_question, route_relevant
 from igprm.reading.implied import (CARRIED_WORDS, CLEAR_STATES, GROUND_WORDS, HAZARD_STATES, PRONOUN_SUBJECTS,
-                                   TIME_WORDS, is_permission, place_roles as implied_role,
+                                   TIME_WORDS, has_avoid_cue, is_permission, place_roles as implied_role, state_of,
                                    relational_mentions)
-from igprm.reading.lexicon import TYPO_FACTOR, Entry, lookup
+from igprm.reading.lexicon import TYPO_FACTOR, Entry, is_verb, lookup
 from igprm.reading.places import MAX_NAME_WORDS, PlaceTable, place_table
 from igprm.reading.quantities import scan as scan_quantities
 from igprm.reading.scoped import ZONE_PREPS, scoped
@@ -425,7 +425,9 @@ class _ClauseReader:
                 name = self.span(run[0], run[-1])
                 out.append(_PlaceHit(kind, name, name, False))
             if k < stop and items[k].norm in ("and", "or") and k + 1 < stop \
-                    and items[k + 1].kind in ("word", "place"):
+                    and items[k + 1].kind in ("word", "place") \
+                    and not (items[k + 1].kind == "word" and is_verb(items[k + 1].norm)
+                             and items[k + 1].norm not in g.DETERMINERS):
                 continue
             if k < stop and items[k].kind == "place":
                 k += 1
@@ -448,6 +450,9 @@ def place_cue_list(items: list[Item]) -> list[tuple[int, str]]:
         cue = item.cue
         if item.kind != "cue" or cue is None:
             continue
+        if k > 0 and items[k - 1].norm in ("the", "a", "an", "this", "that", "your", "our", "my") \
+                and len(item.norm.split()) == 1:
+            continue  # "the spare battery": an adjective, not "spare the lobby"
         if cue.kind in ("neg", "objneg", "ignore"):
             if cue.place:
                 out.append((k, "avoid" if parity % 2 == 0 else "via"))
@@ -541,7 +546,6 @@ def _read(text: str, table: PlaceTable | None, max_speed: float | None = None) -
     last_place: str | None = None
     clauses = clauses_of(items)
     layers = _LAYERS.get()
-    instructs = any(imperative(c) for c, _ in clauses)  # some clause is an instruction
     via_groups: list[list[_PlaceHit]] = []
     for index, (clause, negated) in enumerate(clauses):
         lo, hi = tokens[clause[0].start].start, tokens[clause[-1].end - 1].end
@@ -550,6 +554,7 @@ def _read(text: str, table: PlaceTable | None, max_speed: float | None = None) -
         words_only = [it for it in clause if not any(q.start <= tokens[it.start].start < q.end for q in said)] \
             if said else clause
         v, h, s, mentioned = reader.read(words_only or clause, negated, index, last_passage)
+        said_by_cue = bool(h)  # places given a role by a cue ("avoid", "through"), not by a state or errand
         unattached = [p.message for p in found.problems if lo <= p.start < hi]
         for first, k in relational_mentions(clause):
             span = reader.span(clause[first], clause[k])
@@ -563,20 +568,30 @@ def _read(text: str, table: PlaceTable | None, max_speed: float | None = None) -
         unroled = [it for it in clause if it.kind == "place" and reader.span(it) not in named
                    and not any(reader.span(it) in r for r in relative)]
         role = implied_role(clause) if unroled else None
+        if role is None and unroled and clause[0].norm in g.ORDER_STARTS:
+            role = "via"  # "before the lab, stop at reception": the lab is a stop, later in time
         if role in ("avoid", "via"):
             h = h + [_PlaceHit(role, it.place or "", reader.span(it), True) for it in unroled]
-        elif not h and not v and not unroled:
+        elif not h and not unroled and (not v or all(_state_vote(vote) for vote in v)):
             h = _unnamed_places(reader, clause)  # "the atrium is wet" with no such known place
             s = s + [hit.span for hit in h]
             role = h[0].kind if h else None
-            if not h and implied_role(clause) == "avoid" and any(it.norm in GROUND_WORDS for it in clause):
+            if not h and not v and implied_role(clause) == "avoid" and any(it.norm in GROUND_WORDS for it in clause):
                 v = [_Vote("pace", "careful", RULE_WEIGHT, reader.span(clause[0], clause[-1]), index)]  # "the floor is wet"
         h = [hit for hit in h if hit.known or not _not_a_place(hit.span)]
         s = [span for span in s if span in {hit.span for hit in h} or not _not_a_place(span)]
+        if h and any(hit.kind == "avoid" for hit in h) and state_of(clause) == "ok" and not has_avoid_cue(clause):
+            h = [hit for hit in h if hit.kind != "avoid"]  # "the kitchen is no longer off limits"
+            role = "ok"
         if role is not None:
             v = [vote for vote in v if not _state_vote(vote)]
-        if not h and not v and last_place is not None and role is None:
+        if role == "avoid":  # "broken glass in the corridor": a thing in the place, not a load on board
+            strong = 0.7 * (g.IMPERATIVE_BOOST if imperative(clause) else 1.0)
+            v = [vote for vote in v if vote.weight >= strong]
+        if not h and not v and last_place is not None and role is None and not is_filler(clause):
             h = reader.listed_places(clause, _OPPOSITE_ROLE[last_place] if negated else last_place)
+            if table:  # with known places, a list goes on with known places only ("..., code blue!")
+                h = [hit for hit in h if hit.known]
             s = [hit.span for hit in h]
         if said or any(vote.field == "pace" for vote in v):
             got = scoped(clause, said, _clause_pace(v), {hit.name for hit in h if hit.kind == "avoid"}, max_speed)
@@ -606,8 +621,8 @@ def _read(text: str, table: PlaceTable | None, max_speed: float | None = None) -
             learned = _learned(text, tokens, clause, lo, hi)
             if learned is not None:
                 v, h, role, off = _apply_learned(learned, clause, reader, v, h, role, understood, index,
-                                                 instructs, layers == "all" and (bool(votes or hits)
-                                                                                 or index + 1 < len(clauses)))
+                                                 said_by_cue, layers == "all" and (bool(votes or hits)
+                                                                                   or index + 1 < len(clauses)))
                 if off:
                     learned_off.add(reader.span(clause[0], clause[-1]))
         if question:
@@ -672,6 +687,16 @@ def _zone_spans(reader: _ClauseReader, clause: list[Item]) -> list[_PlaceHit]:
     return []
 
 
+def _modifier_place(hit: _PlaceHit) -> _PlaceHit:
+    """"kitchen floor" names the kitchen: a place span ending in a ground word ("floor",
+    "floors") stands for the words before it."""
+    words = hit.span.split()
+    if len(words) > 1 and words[-1].lower() in GROUND_WORDS:
+        name = " ".join(words[:-1])
+        return _PlaceHit(hit.kind, name, name, hit.known)
+    return hit
+
+
 def _not_a_place(span: str) -> bool:
     """Whether a span's head noun is the route's own surface or a thing carried ("the floor",
     "the tray"): a state of it is not a place to avoid."""
@@ -692,8 +717,9 @@ def _unnamed_places(reader: _ClauseReader, clause: list[Item]) -> list[_PlaceHit
     if role == "avoid":
         for k, w in enumerate(words):
             if w in g.COPULAS:
-                hits = [h for h in reader._names(clause, 0, k, "avoid")
-                        if h.span.split()[0].lower() not in ("there", "it") and not _not_a_place(h.span)]
+                hits = [_modifier_place(h) for h in reader._names(clause, 0, k, "avoid")
+                        if h.span.split()[0].lower() not in ("there", "it")]
+                hits = [h for h in hits if not _not_a_place(h.span)]
                 if hits:
                     return hits
                 break
@@ -748,17 +774,18 @@ def _lower_keep(clause_text: str) -> str:
 
 
 def _apply_learned(guess: Any, clause: list[Item], reader: _ClauseReader, v: list[_Vote], h: list[_PlaceHit],
-                   role: str | None, understood: bool, index: int, instructs: bool, read_beside: bool
+                   role: str | None, understood: bool, index: int, said_by_cue: bool, read_beside: bool
                    ) -> tuple[list[_Vote], list[_PlaceHit], str | None, bool]:
     """(votes, hits, role, off the route) of a clause after the learned layer's guess: it
-    reads a clause the rules left unread, and vetoes field words the lexicon found in a
-    sentence with no instruction in it that is not about the route ("fast food is
-    unhealthy"); ``instructs``: whether some clause of the sentence is an instruction;
-    ``read_beside``: whether the rules read another clause of the sentence."""
+    reads a clause the rules left unread, and vetoes what the rules read in a clause that
+    is not an instruction and that it is sure is not about the route: field words ("fast
+    food is unhealthy") or a place's implied state ("the lobby was painted last year");
+    never a place given a role by a cue (``said_by_cue``). ``read_beside``: whether the
+    rules read another clause of the sentence."""
     label, prob = guess.label, guess.prob
     places = [it for it in clause if it.kind == "place"]
     if understood:
-        if label == "offtopic" and prob >= LEARNED_VETO and v and not h and not places and not instructs:
+        if label == "offtopic" and prob >= LEARNED_VETO and not said_by_cue and not imperative(clause):
             return [], [], None, True
         return v, h, role, False
     if prob < (LEARNED_BESIDE if read_beside else LEARNED_MIN):
@@ -799,7 +826,11 @@ def _state_vote(vote: _Vote) -> bool:
     """Whether a vote came from a word that describes a place's state ("open" is a place
     open again, not a wide passage, in "the lab is open again")."""
     words = vote.span.lower().split()
-    return bool(words) and all(w in CLEAR_STATES or w in HAZARD_STATES for w in words)
+    return bool(words) and all(w in CLEAR_STATES or w in HAZARD_STATES or w in _TEMPORAL for w in words)
+
+
+#: Words of when a state holds ("the atrium is being mopped right now"): no urgency of the route.
+_TEMPORAL = frozenset("now right currently presently still today again yet already at the moment".split())
 
 
 def _time_order(clauses: list[tuple[list[Item], bool]], groups: list[list[_PlaceHit]]) -> list[list[_PlaceHit]]:
