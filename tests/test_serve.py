@@ -614,3 +614,12 @@ def test_tiny_load_test_has_no_errors() -> None:
     assert result["errors"] == 0 and result["requests"] == 10, result["error_samples"]
     assert 0 < result["p50_ms"] <= result["p99_ms"] <= result["max_ms"]
     assert result["throughput_rps"] > 0
+
+
+def test_max_speed_turns_a_speed_in_metres_per_second_into_a_zone(client: TestClient) -> None:
+    text = "no faster than 0.3 m/s"
+    body = error_of(client.post("/api/plan", json={**GOOD, "instruction": text}), 422, "instruction_refused")
+    assert "--max-speed" in body["detail"]
+    ok = client.post("/api/plan", json={**GOOD, "instruction": text, "max_speed": 0.6})
+    assert ok.status_code == 200, ok.text
+    assert ok.json()["results"][0]["reading"]["zones"] == [{"place": None, "pace": "careful", "speed": 50.0}]

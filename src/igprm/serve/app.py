@@ -58,6 +58,7 @@ class PlanBody(BaseModel):
     seed: int = Field(0, ge=0, le=2**32 - 1)
     force: bool = False
     regions: str | None = Field(None, min_length=1, max_length=200)
+    max_speed: float | None = Field(None, gt=0, le=100)
 
     def query(self) -> PlanQuery:
         if (self.instruction is None) == (self.instructions is None):
@@ -67,7 +68,8 @@ class PlanBody(BaseModel):
         if not texts:
             raise ApiError(422, "invalid_instruction", "'instructions' is empty: give at least one sentence")
         return PlanQuery(self.map, self.start, self.goal, tuple(texts),  # type: ignore[arg-type]
-                         self.coordinates == "pixels", self.nodes, self.model, self.seed, self.force)
+                         self.coordinates == "pixels", self.nodes, self.model, self.seed, self.force,
+                         max_speed=self.max_speed)
 
 
 def _validation_detail(errors: list[dict[str, Any]]) -> str:

@@ -64,10 +64,13 @@ class PlanQuery:
         instructions: one or more sentences (several: compare mode).
         nodes: roadmap nodes (None: sized by free area); model: bundled model name (None:
             the model that suits the map, the building model for map files);
-        seed: roadmap seed; force: plan even when the relevance check refuses.
+        seed: roadmap seed; force: plan even when the gate refuses the sentence (not about the
+            route, partly not understood, ambiguous), with the reason in the notes.
         regions: the map's named places (:class:`igprm.regions.Regions`) the sentences may
             name, or None; regions_id: their region-set id (content-derived,
             :mod:`igprm.serve.regions`), which keys the roadmap cache.
+        max_speed: the robot's maximum speed in m/s, which turns speeds said in m/s into
+            percents (None: such a sentence is refused).
     """
 
     map_id: str
@@ -81,6 +84,7 @@ class PlanQuery:
     force: bool = False
     regions: Any = None
     regions_id: str | None = None
+    max_speed: float | None = None
 
 
 def available_models() -> tuple[str, ...]:
@@ -174,18 +178,19 @@ class PlanEngine:
 
     # ------------------------------------------------------------------ planning
     def prepare(self, entry: MapEntry, text: str, model_name: str, nodes: int | None, seed: int,
-                force: bool, regions: Any = None, regions_id: str | None = None) -> tuple[Prepared, bool, float]:
+                force: bool, regions: Any = None, regions_id: str | None = None,
+                max_speed: float | None = None) -> tuple[Prepared, bool, float]:
         """(prepared roadmap, cache hit, ms) for the map, instruction and regions (built once
         per key)."""
         from igprm.dropin import build_map_roadmap
 
         t = time.perf_counter()
-        key = (entry.id, text, model_name, nodes, seed, force, regions_id)
+        key = (entry.id, text, model_name, nodes, seed, force, regions_id, max_speed)
 
         def build() -> Prepared:
             model = self.model(model_name)
             roadmap = build_map_roadmap(entry.grid(), text, model=model, regions=regions, nodes=nodes, seed=seed,
-                                        force=force)
+                                        force=force, max_speed=max_speed)
             return Prepared(roadmap, roadmap_json(roadmap, self.settings.max_draw_edges))
 
         prepared, hit = self.roadmaps.get_or_build(key, build)
@@ -252,7 +257,7 @@ class PlanEngine:
                   start: np.ndarray, goal: np.ndarray, index: int) -> tuple[dict[str, Any], Prepared]:
         try:
             prepared, hit, prep_ms = self.prepare(entry, text, model_name, query.nodes, query.seed, query.force,
-                                                  query.regions, query.regions_id)
+                                                  query.regions, query.regions_id, query.max_speed)
         except RefusedInstructionError as exc:  # the gate's refusal
             raise self._refusal(exc, text, index) from None
         with prepared.lock:
