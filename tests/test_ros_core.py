@@ -255,3 +255,12 @@ def test_a_bad_regions_file_is_refused_at_start(tmp_path):
 
     with pytest.raises(RegionError):
         PlannerState(Settings(regions_file=str(tmp_path / "missing.yaml")))
+
+
+def test_max_speed_setting_converts_speeds_in_metres_per_second():
+    from igprm.errors import ParameterError
+    from igprm.ros.planner import Settings
+
+    with pytest.raises(ParameterError, match="max_speed"):
+        Settings(max_speed=-1.0)
+    assert Settings(max_speed=0.6).max_speed == 0.6

@@ -51,6 +51,7 @@ PARAMETERS: dict[str, tuple[Any, str]] = {
                                            "empty: wait for /initialpose or /amcl_pose"),
     "planner_ids": (["igprm"], "planner_id values ComputePathToPose accepts (empty is always accepted)"),
     "planner_timeout": (0.0, "seconds; a plan slower than this is answered TIMEOUT (0: no limit)"),
+    "max_speed": (0.0, "the robot's maximum speed in m/s: speeds said in m/s become zone percents (0: none)"),
     "map_topic": ("/map", "OccupancyGrid in (transient-local)"),
     "instruction_topic": ("/igprm/instruction", "std_msgs/String in: a sentence"),
     "goal_topic": ("/goal_pose", "PoseStamped in (RViz's 2D Goal Pose)"),
@@ -86,7 +87,8 @@ class PlannerNode(Node):
             self.declare_parameter(name, default, ParameterDescriptor(description=text))
         p = self._param
         settings = Settings(model=p("model"), nodes=p("nodes"), seed=p("seed"), regions_file=p("regions_file"),
-                            planner_ids=tuple(p("planner_ids") or ()), timeout_s=float(p("planner_timeout")))
+                            planner_ids=tuple(p("planner_ids") or ()), timeout_s=float(p("planner_timeout")),
+                            max_speed=float(p("max_speed")))
         self.state = PlannerState(settings)
         self.start = _start_from(p("start"))
         self.goal: tuple[float, float] | None = None

@@ -54,6 +54,8 @@ class Settings:
         regions_file: named places (any format :func:`igprm.load_regions` reads), or "".
         planner_ids: the ``planner_id`` values the action accepts ("" always is).
         timeout_s: a plan slower than this is answered TIMEOUT (0: no limit).
+        max_speed: the robot's maximum speed in m/s, which turns speeds said in m/s into
+            zone percents (0: none given; such a sentence is refused).
     """
 
     model: str = ""
@@ -62,8 +64,11 @@ class Settings:
     regions_file: str = ""
     planner_ids: tuple[str, ...] = ("igprm",)
     timeout_s: float = 0.0
+    max_speed: float = 0.0
 
     def __post_init__(self) -> None:
+        if not (isinstance(self.max_speed, (int, float)) and math.isfinite(self.max_speed) and self.max_speed >= 0):
+            raise ParameterError(f"max_speed must be a number of m/s >= 0 (0: none), got {self.max_speed!r}")
         if isinstance(self.nodes, bool) or not isinstance(self.nodes, int) or self.nodes < 0 or self.nodes == 1:
             raise ParameterError(f"nodes must be 0 (sized by free area) or an integer >= 2, got {self.nodes!r}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
@@ -144,7 +149,8 @@ class PlannerState:
         extra: dict[str, Any] = {} if self.instruction is not None else {"planner": "prm"}
         try:
             prepared = build_map_roadmap(self.grid, self.instruction, model=s.model or None, regions=self.regions,
-                                         nodes=s.nodes or None, seed=s.seed, **extra)
+                                         nodes=s.nodes or None, seed=s.seed, max_speed=s.max_speed or None,
+                                         **extra)
         except IgprmError as exc:
             self.prepared, self.prepare_ms = None, (time.perf_counter() - t) * 1e3
             self.refuse("instruction" if self.instruction is not None else "map", one_line(exc))
@@ -236,7 +242,8 @@ class PlannerState:
         from igprm.costs import make_request
 
         try:
-            return make_request(self.instruction, regions=self.regions).reading.to_dict()
+            return make_request(self.instruction, regions=self.regions,
+                                max_speed=self.settings.max_speed or None).reading.to_dict()
         except IgprmError:
             return None
 
