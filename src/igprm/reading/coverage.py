@@ -46,9 +46,14 @@ robot wheels legs avoid via through past around cross enter exit leave reach arr
 wait park follow behind ahead queue yield overtake pass detour shortcut map goal destination
 obstacle obstacles corner corners junction intersection crossing shelf shelves rack racks
 person people crowd""".split())
-#: First words of a question (after which "?" asks rather than requests).
-QUESTION_STARTS = frozenset("""is are was were am do does did what whats how why when where who
-whom whose which has have had will shall isnt arent doesnt didnt wasnt""".split())
+#: Modal verbs: a question they start asks for an action ("could the robot ...?").
+MODALS = frozenset("can could would will shall may might".split())
+#: Inverted starts of a yes/no question.
+INVERTED_STARTS = frozenset("is are was were am does did has have had isnt arent doesnt didnt wasnt".split())
+#: Question words, and the words after them that make a question of the sentence.
+WH_WORDS = frozenset("what whats how why when where who whom whose which".split())
+WH_FOLLOWERS = frozenset("""is are was were do does did has have had will would can could should
+many much far long old big often time kind sort""".split())
 #: Request forms: "could you ...?", "can we ...?" ask for an action, not an answer.
 REQUEST_HEADS = (("can", "you"), ("could", "you"), ("would", "you"), ("will", "you"), ("can", "we"),
                  ("could", "we"), ("shall", "we"), ("would", "you", "mind"), ("can", "i", "ask", "you"),
@@ -60,6 +65,13 @@ REQUEST_INSIDE = (("you", "could"), ("you", "can"), ("you", "would"), ("possible
                   ("we", "could"), ("we", "can"), ("able", "to"))
 
 
+#: Clauses that only point back at the instruction ("keep that in mind", "plan accordingly").
+META_PHRASES = (("keep", "that", "in", "mind"), ("bear", "that", "in", "mind"), ("with", "that", "in", "mind"),
+                ("keep", "this", "in", "mind"), ("bear", "this", "in", "mind"), ("with", "this", "in", "mind"),
+                ("plan", "accordingly"), ("act", "accordingly"), ("remember", "that"), ("remember", "this"),
+                ("just", "so", "you", "know"), ("for", "your", "information"), ("in", "mind"))
+
+
 def _words(items: Sequence) -> list[str]:
     return [w for it in items if it.kind != "punct" for w in it.norm.split()]
 
@@ -67,6 +79,12 @@ def _words(items: Sequence) -> list[str]:
 def is_filler(items: Sequence) -> bool:
     """Whether a clause is only pleasantries and filler ("thanks!", "if you can", "please")."""
     words = _words(items)
+    if any(tuple(words[i:i + len(m)]) == m for m in META_PHRASES for i in range(len(words))):
+        rest = [w for w in words if w not in FILLER_WORDS and w not in ("keep", "bear", "with", "in", "mind",
+                                                                          "plan", "act", "accordingly",
+                                                                          "remember", "know", "information",
+                                                                          "choose", "your", "route", "this")]
+        return not rest
     return bool(words) and all(w in FILLER_WORDS for w in words)
 
 
@@ -88,7 +106,15 @@ def is_question(words: Sequence[str], ends_with_question_mark: bool) -> bool:
         return False
     if any(tuple(words[i:i + len(h)]) == h for h in REQUEST_INSIDE for i in range(len(words))):
         return False
-    return ends_with_question_mark or (words[0] in QUESTION_STARTS and words[0] not in ("do", "will"))
+    if words[0] in MODALS:  # "can the rover make a dash for the lift?": asks for an action
+        return False
+    if ends_with_question_mark:
+        return True
+    # without "?": an inverted start ("is the lab open") or a question word before an auxiliary
+    # ("what is ...", "how many ..."); "when you reach a wall, ..." is a condition, not a question
+    if words[0] in INVERTED_STARTS:
+        return True
+    return words[0] in WH_WORDS and len(words) > 1 and words[1] in WH_FOLLOWERS
 
 
 def route_relevant(items: Sequence) -> bool:

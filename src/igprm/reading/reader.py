@@ -701,8 +701,29 @@ def _not_a_place(span: str) -> bool:
     """Whether a span's head noun is the route's own surface or a thing carried ("the floor",
     "the tray"): a state of it is not a place to avoid."""
     words = span.lower().split()
-    return (not words or words[-1] in GROUND_WORDS or words[-1] in CARRIED_WORDS or words[0] in PRONOUN_SUBJECTS
-            or any(w in TIME_WORDS for w in words))
+    if not words:
+        return True
+    if len(words) == 1 and (words[0].endswith("ly") or words[0] in _NOT_NAMES
+                            or (is_verb(words[0]) and not lookup_place_noun(words[0]))):
+        return True  # "see", "interact", "comfortably", "where": not the name of a place
+    return (words[-1] in GROUND_WORDS or words[-1] in CARRIED_WORDS or words[0] in PRONOUN_SUBJECTS
+            or words[-1] in _GOAL_NOUNS or any(w in TIME_WORDS for w in words))
+
+
+#: Words that never name a place on their own.
+_NOT_NAMES = frozenset("""where everyone everybody someone somebody anyone anybody nobody both even
+all each either neither whichever wherever here there""".split())
+#: The goal of the route is not a named place ("head to the finish").
+_GOAL_NOUNS = frozenset("goal goals destination target finish end endpoint".split())
+
+
+def lookup_place_noun(word: str) -> bool:
+    """Whether a verb-looking word is also a common noun of a room or area ("store", "park")."""
+    return word in _ROOM_NOUNS
+
+
+_ROOM_NOUNS = frozenset("""store stores office park dock bay hall lab kitchen lounge lobby ward gym
+library pantry garage shop study den cell storage""".split())
 
 
 def _unnamed_places(reader: _ClauseReader, clause: list[Item]) -> list[_PlaceHit]:
@@ -788,8 +809,15 @@ def _apply_learned(guess: Any, clause: list[Item], reader: _ClauseReader, v: lis
         if label == "offtopic" and prob >= LEARNED_VETO and not said_by_cue and not imperative(clause):
             return [], [], None, True
         return v, h, role, False
-    if prob < (LEARNED_BESIDE if read_beside else LEARNED_MIN):
+    if prob < LEARNED_MIN:
         return v, h, role, False
+    if read_beside and prob < LEARNED_BESIDE:
+        # beside clauses the rules read, a clause the layer takes for a manner, a place's state
+        # or goal talk is a reason given for the instruction ("sprint, the courier is leaving"):
+        # understood, and it sets nothing; only a constraint it cannot honour is refused
+        if label in _LABEL_FIELDS or label in ("goal", "place_ok", "filler", "avoid_place", "via_place"):
+            return v, h, "ok", False
+        return v, h, role, label == "offtopic"
     span = reader.span(clause[0], clause[-1])
     if label in _LABEL_FIELDS:
         field_, value = _LABEL_FIELDS[label]
