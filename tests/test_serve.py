@@ -623,3 +623,30 @@ def test_max_speed_turns_a_speed_in_metres_per_second_into_a_zone(client: TestCl
     ok = client.post("/api/plan", json={**GOOD, "instruction": text, "max_speed": 0.6})
     assert ok.status_code == 200, ok.text
     assert ok.json()["results"][0]["reading"]["zones"] == [{"place": None, "pace": "careful", "speed": 50.0}]
+
+
+# ------------------------------------------------------------------ speed mask (issue 23)
+def test_speed_mask_download_for_a_careful_sentence(client: TestClient, tmp_path: Path) -> None:
+    from igprm.dropin.constraints import CAREFUL_MARGIN_M, obstacle_distance_m
+    from igprm.reading.fields import CAREFUL_ZONE_SPEED
+
+    plain = client.post("/api/plan", json={**GOOD, "instruction": "take the shortest route"}).json()["results"][0]
+    assert plain["downloads"]["speed_mask_zip"] is None
+    assert plain["clearance_kept_m"] is None and plain["closest_m"] == {} and plain["constraints"] == []
+    grid = load_map(bundled_map_path(CORRIDOR))   # 0.05 m/px: cells near walls exist
+    d = obstacle_distance_m(grid.occupancy, grid.resolution)
+    rows, cols = np.nonzero(d > 0.5)
+    start = [float(cols.min()) + 0.5, float(rows[cols.argmin()]) + 0.5]
+    goal = [float(cols.max()) + 0.5, float(rows[cols.argmax()]) + 0.5]
+    res = client.post("/api/plan", json={"map": CORRIDOR, "start": start, "goal": goal, "model": "building",
+                                         "instruction": "go carefully"})
+    assert res.status_code == 200, res.text
+    r = res.json()["results"][0]
+    res = client.get(r["downloads"]["speed_mask_zip"])
+    assert res.status_code == 200 and res.headers["content-type"] == "application/zip"
+    with zipfile.ZipFile(io.BytesIO(res.content)) as zf:
+        assert sorted(zf.namelist()) == ["speed_mask.pgm", "speed_mask.yaml"]
+        zf.extractall(tmp_path)
+    limits = load_nav2_mask(tmp_path / "speed_mask.yaml", kind="speed")
+    near = ~grid.occupancy & (d < CAREFUL_MARGIN_M)
+    assert near.any() and (limits[near] == CAREFUL_ZONE_SPEED).all() and (limits[~near] == 0).all()

@@ -258,6 +258,13 @@ def create_app(settings: Settings | None = None, *, engine_factory: EngineFactor
         return Response(data, media_type="application/zip",
                         headers={"Content-Disposition": f'attachment; filename="nav2_mask-{result_id}.zip"'})
 
+    @app.get("/api/results/{result_id}/speed_mask.zip")
+    async def result_speed_mask(result_id: str) -> Response:
+        stored = results.get(result_id)
+        data = await blocking(stored.speed_mask_zip)
+        return Response(data, media_type="application/zip",
+                        headers={"Content-Disposition": f'attachment; filename="speed_mask-{result_id}.zip"'})
+
     return app
 
 

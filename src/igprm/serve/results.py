@@ -1,5 +1,6 @@
 """Planned results kept for drawing and downloads: the cost-map overlay PNG, the path as a
-nav_msgs/Path-shaped YAML or JSON, and the Nav2 cost mask (YAML + PGM in a zip)."""
+nav_msgs/Path-shaped YAML or JSON, the Nav2 cost mask and, for sentences with speed zones
+or a careful pace, the Nav2 speed mask (YAML + PGM in a zip each)."""
 
 from __future__ import annotations
 
@@ -23,6 +24,8 @@ from igprm.serve.lru import LRUStore
 ALPHA_MIN, ALPHA_SPAN = 30, 190
 #: File names inside the Nav2 mask zip.
 MASK_YAML, MASK_PGM = "nav2_mask.yaml", "nav2_mask.pgm"
+#: File names inside the speed mask zip.
+SPEED_YAML, SPEED_PGM = "speed_mask.yaml", "speed_mask.pgm"
 
 
 def cost_overlay_png(cost: np.ndarray, occupancy: np.ndarray) -> bytes:
@@ -96,6 +99,26 @@ class StoredResult:
                 zf.write(yaml_path.with_suffix(".pgm"), MASK_PGM)
         return buf.getvalue()
 
+    def has_speed_limits(self) -> bool:
+        """Whether the reading says speed zones or a careful pace (a speed mask to offer)."""
+        reading = (self.result.interpretation or {}).get("reading") or {}
+        return bool(reading.get("zones")) or reading.get("pace") == "careful"
+
+    def speed_mask_zip(self) -> bytes:
+        """A zip of the Nav2 SpeedFilter mask of the reading's zones (and, for a careful
+        route, near obstacles): ``speed_mask.yaml`` and ``speed_mask.pgm`` (docs/nav2.md)."""
+        from igprm.dropin.outputs import write_speed_limits
+
+        if not self.has_speed_limits():
+            raise not_found("file", f"result {self.id!r} says no speed zone and no careful pace")
+        with tempfile.TemporaryDirectory(prefix="igprm-speed-") as tmp:
+            yaml_path = Path(write_speed_limits(self.result, str(Path(tmp) / SPEED_YAML)))
+            buf = io.BytesIO()
+            with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+                zf.write(yaml_path, SPEED_YAML)
+                zf.write(yaml_path.with_suffix(".pgm"), SPEED_PGM)
+        return buf.getvalue()
+
     def downloads(self) -> dict[str, str | None]:
         """URLs of this result's files (path files are None without a path)."""
         base = f"/api/results/{self.id}"
@@ -104,7 +127,8 @@ class StoredResult:
         return {"cost_png": f"{base}/cost.png" if has_cost else None,
                 "path_yaml": f"{base}/path.yaml" if ok else None,
                 "path_json": f"{base}/path.json" if ok else None,
-                "nav2_mask_zip": f"{base}/nav2_mask.zip" if has_cost else None}
+                "nav2_mask_zip": f"{base}/nav2_mask.zip" if has_cost else None,
+                "speed_mask_zip": f"{base}/speed_mask.zip" if self.has_speed_limits() else None}
 
 
 class ResultStore:

@@ -4,6 +4,7 @@
 "use strict";
 
 const PATH_COLOR = "#1f5fff";
+const ZONE_COLOR = "#e07b00";  // the reading's speed zones, dashed
 const START_COLOR = "#1fa83a";
 const GOAL_COLOR = "#e0201b";
 const EDGE_COLOR = "rgba(90, 90, 90, 0.22)";
@@ -324,6 +325,34 @@ function toCanvas(canvas, x, y) {
   return { x: x * canvas.width / state.map.width, y: y * canvas.height / state.map.height };
 }
 
+// The reading's zones: each zone's place outlined dashed, with its speed limit.
+function drawZones(ctx, result, sx, sy) {
+  const zones = ((result.reading || {}).zones || []).filter((z) => z.place);
+  if (!zones.length || !state.regions) return;
+  ctx.save();
+  ctx.strokeStyle = ZONE_COLOR;
+  ctx.fillStyle = ZONE_COLOR;
+  ctx.lineWidth = 2.5;
+  ctx.setLineDash([6, 4]);
+  ctx.font = "600 12px system-ui, sans-serif";
+  for (const z of zones) {
+    const region = state.regions.regions.find((r) => r.name === z.place);
+    if (!region) continue;
+    ctx.beginPath();
+    for (const rings of region.parts) {
+      for (const ring of rings) {
+        ctx.moveTo(ring[0][0] * sx, ring[0][1] * sy);
+        for (const [x, y] of ring.slice(1)) ctx.lineTo(x * sx, y * sy);
+        ctx.closePath();
+      }
+    }
+    ctx.stroke();
+    const speed = z.speed != null ? z.speed : (z.pace === "careful" ? 50 : null);
+    if (speed != null) ctx.fillText(`${speed} %`, region.label[0] * sx + 4, region.label[1] * sy + 18);
+  }
+  ctx.restore();
+}
+
 function drawScene(canvas, result) {
   const ctx = canvas.getContext("2d");
   const m = state.map;
@@ -350,6 +379,7 @@ function drawScene(canvas, result) {
     }
   }
   drawRegions(canvas, ctx, sx, sy, main);
+  if (result) drawZones(ctx, result, sx, sy);
   if (result) {
     const path = result.path.pixels;
     if (path.length > 1 && $("show-path").checked) {
@@ -552,6 +582,13 @@ function metricsNode(r) {
     if (p.avoid && p.avoid.length) rows.push(["kept out of", `${list(p.avoided)}${p.mode ? ` (${p.mode})` : ""}`]);
     if (p.via && p.via.length) rows.push(["went through", list(p.visited)]);
   }
+  for (const c of r.constraints || []) {
+    const said = c.kind === "zone" ? `${c.place || "whole route"}: ${c.speed != null ? `${c.speed} % speed` : c.pace}`
+      : `${c.kind} ${c.asked_m} m${c.place ? ` from ${c.place}` : ""}`;
+    const kept = c.kind === "clearance" ? ` (kept ${c.kept_m ?? "–"} m, ${c.how})`
+      : c.kind === "margin" ? ` (closest ${c.closest_m ?? "–"} m)` : "";
+    rows.push([c.kind, `${said}${kept}: ${c.honoured ? "honoured" : "not honoured"}`]);
+  }
   if (r.notes && r.notes.length) rows.push(["notes", r.notes.join(" ")]);
   for (const [k, v] of rows) dl.append(el("dt", {}, k), el("dd", {}, v));
   return dl;
@@ -560,7 +597,8 @@ function metricsNode(r) {
 function downloadsNode(r) {
   const d = r.downloads, box = el("div", { class: "links" });
   const items = [["path_yaml", "path (nav_msgs YAML)"], ["path_json", "path (nav_msgs JSON)"],
-    ["nav2_mask_zip", "Nav2 cost mask (YAML + PGM, zip)"], ["cost_png", "cost map overlay (PNG)"]];
+    ["nav2_mask_zip", "Nav2 cost mask (YAML + PGM, zip)"], ["speed_mask_zip", "Nav2 speed mask (YAML + PGM, zip)"],
+    ["cost_png", "cost map overlay (PNG)"]];
   for (const [key, label] of items) {
     if (d[key]) box.append(el("a", { href: d[key], download: "" }, label));
   }
