@@ -541,6 +541,11 @@ function readingNode(reading) {
     const xs = reading[field] || [];
     dl.append(el("dt", {}, field), el("dd", { class: xs.length ? "" : "muted" }, xs.length ? xs.join(", ") : "none"));
   }
+  if (reading.clearance_m != null) dl.append(el("dt", {}, "clearance"), el("dd", {}, `${reading.clearance_m} m from obstacles`));
+  const margins = Object.entries(reading.margins || {});
+  if (margins.length) dl.append(el("dt", {}, "margins"), el("dd", {}, margins.map(([p, m]) => `${m} m from ${p}`).join(", ")));
+  if ((reading.zones || []).length) dl.append(el("dt", {}, "zones"), el("dd", {}, reading.zones.map((z) =>
+    `${z.place || "whole route"}: ${z.speed != null ? `${z.speed} % speed` : ""}${z.speed != null && z.pace ? ", " : ""}${z.pace || ""}`).join("; ")));
   if ((reading.ambiguous || []).length) dl.append(el("dt", {}, "ambiguous"), el("dd", {}, reading.ambiguous.join(", ")));
   if ((reading.unknown_places || []).length) dl.append(el("dt", {}, "unknown places"), el("dd", {}, reading.unknown_places.join(", ")));
   if ((reading.not_understood || []).length) dl.append(el("dt", {}, "not understood"), el("dd", {}, `“${reading.not_understood.join("”, “")}”`));
