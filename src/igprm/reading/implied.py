@@ -115,9 +115,11 @@ building floor level block shelf shelves rack racks""".split())
 
 
 def _words(items: Sequence) -> list[str]:
+    """The words of a clause outside its place names ("the loading dock" is no errand)."""
     out: list[str] = []
     for it in items:
-        out += it.norm.split()
+        if it.kind != "place":
+            out += it.norm.split()
     return out
 
 

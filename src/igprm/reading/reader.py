@@ -38,7 +38,7 @@ from igprm.reading.implied import (CARRIED_WORDS, CLEAR_STATES, GROUND_WORDS, HA
 from igprm.reading.lexicon import TYPO_FACTOR, Entry, is_verb, lookup
 from igprm.reading.places import MAX_NAME_WORDS, PlaceTable, place_table
 from igprm.reading.quantities import scan as scan_quantities
-from igprm.reading.scoped import ZONE_PREPS, scoped
+from igprm.reading.scoped import SPEED_NOUNS, ZONE_PREPS, kept_from, scoped
 from igprm.reading.tokens import PUNCT, Token, tokenize
 
 logger = logging.getLogger(__name__)
@@ -547,13 +547,15 @@ def _read(text: str, table: PlaceTable | None, max_speed: float | None = None) -
     clauses = clauses_of(items)
     layers = _LAYERS.get()
     via_groups: list[list[_PlaceHit]] = []
+    kept: tuple[str, str | None] | None = None  # what the latest clause keeps away from (walls or a place)
     for index, (clause, negated) in enumerate(clauses):
         lo, hi = tokens[clause[0].start].start, tokens[clause[-1].end - 1].end
         said = [q for q in found.quantities if lo <= q.start < hi]
         # the words of a quantity ("half speed", "two metres") are numbers, not field words
-        words_only = [it for it in clause if not any(q.start <= tokens[it.start].start < q.end for q in said)] \
-            if said else clause
-        v, h, s, mentioned = reader.read(words_only or clause, negated, index, last_passage)
+        words_only = [it for it in clause if not any(q.start <= tokens[it.start].start < q.end for q in said)
+                      and not (it.norm in SPEED_NOUNS and any(x.is_speed for x in said))] if said else clause
+        full, clause = clause, words_only or clause  # the rules read the words; spans name the whole clause
+        v, h, s, mentioned = reader.read(clause, negated, index, last_passage)
         said_by_cue = bool(h)  # places given a role by a cue ("avoid", "through"), not by a state or errand
         unattached = [p.message for p in found.problems if lo <= p.start < hi]
         for first, k in relational_mentions(clause):
@@ -594,7 +596,8 @@ def _read(text: str, table: PlaceTable | None, max_speed: float | None = None) -
                 h = [hit for hit in h if hit.known]
             s = [hit.span for hit in h]
         if said or any(vote.field == "pace" for vote in v):
-            got = scoped(clause, said, _clause_pace(v), {hit.name for hit in h if hit.kind == "avoid"}, max_speed)
+            got = scoped(full, said, _clause_pace(v), {hit.name for hit in h if hit.kind == "avoid"}, max_speed,
+                         [tokens[it.start].start for it in full], kept)
             if not got.zones and not any(it.kind == "place" for it in clause):
                 unnamed = _zone_spans(reader, clause)  # "slow down in the canteen", no such known place
                 if unnamed:
@@ -602,14 +605,21 @@ def _read(text: str, table: PlaceTable | None, max_speed: float | None = None) -
                     got.drop_pace = True
             if got.drop_pace:
                 v = [vote for vote in v if vote.field != "pace"]
+            h = [hit for hit in h if not (hit.kind == "via" and hit.name in got.avoid)]  # "give the lab a 1 m berth"
             h = h + [_PlaceHit("avoid", name, name, True) for name in got.avoid
                      if not any(hit.name == name and hit.kind == "avoid" for hit in h)]
+            if zones and zones[-1].place is not None and len(got.zones) == 1 and got.zones[0].place is None \
+                    and got.zones[0].pace is None and len(clause) <= 4:
+                # "slow down in the dock, 10 % at most": the number is the previous zone's
+                zones[-1] = Zone(zones[-1].place, zones[-1].pace, got.zones[0].speed)
+                got.zones = []
             zones += got.zones
             margins.update(got.margins)
             clearance = got.clearance_m if got.clearance_m is not None else clearance
             unattached += got.problems
             if got.zones or got.margins or got.clearance_m is not None:
                 role = role or "ok"
+        kept = kept_from(full, h) or kept
         problems += [m for m in unattached if m not in problems]
         if not v and not h and role is None and _dismisses(clause):
             role = "ok"  # "it doesn't matter how wide the gaps are": read, and it sets nothing
@@ -618,13 +628,13 @@ def _read(text: str, table: PlaceTable | None, max_speed: float | None = None) -
             v, h, role, understood = [], [], None, False
         if layers != "rules" and not unattached and not is_filler(clause) \
                 and not (not understood and is_goal_talk(clause)):
-            learned = _learned(text, tokens, clause, lo, hi)
+            learned = _learned(text, tokens, full, lo, hi)
             if learned is not None:
                 v, h, role, off = _apply_learned(learned, clause, reader, v, h, role, understood, index,
                                                  said_by_cue, layers == "all" and (bool(votes or hits)
                                                                                    or index + 1 < len(clauses)))
                 if off:
-                    learned_off.add(reader.span(clause[0], clause[-1]))
+                    learned_off.add(reader.span(full[0], full[-1]))
         if question:
             v, h, role = [], [], None
         votes += v
@@ -633,7 +643,7 @@ def _read(text: str, table: PlaceTable | None, max_speed: float | None = None) -
         via_groups.append([hit for hit in h if hit.kind == "via"])
         understood = bool(v or h or role or any(r in reader.span(clause[0], clause[-1]) for r in relative)) \
             and not unattached
-        span = reader.span(clause[0], clause[-1])
+        span = reader.span(full[0], full[-1])
         coverage.add(span, clause, understood and not question, off=span in learned_off)
         last_passage = mentioned or last_passage
         last_place = h[-1].kind if h else (None if v or has_cue(clause) else last_place)

@@ -31,8 +31,10 @@ from igprm.reading.quantities import MAX_CLEARANCE_M, Quantity, QuantityError, t
 #: the lobby", "half speed near the dock"). Passing a place ("carefully past the office", "by
 #: the lab") is the route's manner on the way there, not a zone.
 ZONE_PREPS = frozenset("in inside within through thru near around at throughout across among".split())
-#: Words of keeping a distance from a place ("two metres from the server room").
-AWAY_WORDS = frozenset("from away clear berth off distance around".split())
+#: Words of keeping a distance from a place ("two metres from the server room", "within 3 m of").
+AWAY_WORDS = frozenset("from away clear berth off distance around within between".split())
+#: Nouns of a speed, consumed with the number they go with ("40 percent speed").
+SPEED_NOUNS = frozenset("speed pace velocity".split())
 #: Things a clearance is kept from.
 CLEARANCE_OBJECTS = frozenset("""wall walls obstacle obstacles everything anything things stuff
 furniture shelf shelves rack racks edge edges side sides object objects people person
@@ -69,8 +71,44 @@ def _words(items: Sequence[Any]) -> list[str]:
     return [w for it in items for w in it.norm.split()]
 
 
+def kept_from(items: Sequence[Any], hits: Sequence[Any]) -> tuple[str, str | None] | None:
+    """What a clause keeps away from, for a distance said in the next clause ("stay well
+    clear of the walls, a metre at least"): ("walls", None), ("place", name) or None."""
+    words = _words(items)
+    if not any(w in AWAY_WORDS or w in ("avoid", "keep", "stay") for w in words):
+        return None
+    avoided = [h.name for h in hits if getattr(h, "kind", "") == "avoid"]
+    if avoided:
+        return ("place", avoided[-1])
+    if any(w in CLEARANCE_OBJECTS for w in words):
+        return ("walls", None)
+    return None
+
+
+def _target(items: Sequence[Any], starts: Sequence[int], q: Quantity, avoided: set[str]
+            ) -> tuple[str, str | None] | None:
+    """What distance ``q`` is kept from: the nearest place or clearance object after it in the
+    clause, else before it ("keep a metre from the walls and slow down in the lab": the walls)."""
+    after = [k for k, at in enumerate(starts) if at >= q.end]
+    before = [k for k, at in enumerate(starts) if at < q.start][::-1]
+    for order in (after, before):
+        for k in order:
+            it = items[k]
+            if it.kind == "place" and it.place:
+                return ("place", it.place)
+            words = it.norm.split()
+            if any(w in CLEARANCE_OBJECTS for w in words):
+                return ("walls", None)
+            if it.norm in avoided:
+                return ("place", it.norm)
+    if avoided:
+        return ("place", sorted(avoided)[0])
+    return None
+
+
 def scoped(items: Sequence[Any], quantities: Sequence[Quantity], pace: str | None,
-           avoided: set[str], max_speed: float | None) -> ScopedResult:
+           avoided: set[str], max_speed: float | None, starts: Sequence[int] | None = None,
+           kept: tuple[str, str | None] | None = None) -> ScopedResult:
     """The zones, margins and clearance of one clause.
 
     Args:
@@ -80,6 +118,9 @@ def scoped(items: Sequence[Any], quantities: Sequence[Quantity], pace: str | Non
         avoided: names of the places (or unknown place spans) the clause already avoids by a
             cue; a distance with them is their margin.
         max_speed: the robot's maximum speed in m/s, or None.
+        starts: the character offset of each item (to attach a distance to the nearest thing).
+        kept: what the previous clause kept away from (:func:`kept_from`), for a distance said
+            alone ("..., a metre at least").
     """
     out = ScopedResult(consumed=[(q.start, q.end) for q in quantities])
     places = [(k, it.place) for k, it in enumerate(items) if it.kind == "place" and it.place]
@@ -88,13 +129,20 @@ def scoped(items: Sequence[Any], quantities: Sequence[Quantity], pace: str | Non
     words = _words(items)
     distances = [q for q in quantities if not q.is_speed]
     speeds = [q for q in quantities if q.is_speed]
+    starts = list(starts) if starts is not None else [0] * len(items)
     for q in distances:
-        if places and any(w in AWAY_WORDS for w in words):
-            for _, name in places:
-                out.margins[name] = round(q.value, 4)
-                if name not in out.avoid:
-                    out.avoid.append(name)
-        elif any(w in CLEARANCE_OBJECTS for w in words) or (not places and any(w in AWAY_WORDS for w in words)):
+        target = _target(items, starts, q, avoided) if any(w in AWAY_WORDS or w in CLEARANCE_OBJECTS
+                                                          for w in words) else None
+        if target is None and not places and any(w in AWAY_WORDS for w in words):
+            target = ("walls", None)  # "keep two metres away"
+        if target is None and kept is not None and len(words) <= 6:
+            target = kept  # "stay well clear of the walls, a metre at least"
+        if target is not None and target[0] == "place":
+            name = str(target[1])
+            out.margins[name] = round(q.value, 4)
+            if name not in out.avoid:
+                out.avoid.append(name)
+        elif target is not None:
             if q.value > MAX_CLEARANCE_M:
                 out.problems.append(f'"{q.text}": a clearance from obstacles of more than {MAX_CLEARANCE_M:g} m '
                                     "leaves no room to move; say a smaller distance")

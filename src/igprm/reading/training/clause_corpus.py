@@ -312,6 +312,10 @@ PLACE_OK = [
     ("stmt", "(it's|it is) (okay|ok|fine|alright|safe) to (use|cross|enter|pass) {P} (now|again|today|)"),
     ("stmt", "(the|) ({event}|event|meeting|party) in {P} (got cancelled|was cancelled|was called off|is cancelled|has been postponed)"),
     ("stmt", "the (painters|cleaners|builders|electricians|crew) (are done|are finished|packed up|have packed up) in {P}"),
+    ("stmt", "the (cordon|tape|barrier|barriers|signs|wet floor signs|cones|hoarding|fence) (around|in|at|outside|across) {P} (came down|has been taken down|has gone|were removed|have been taken away|is gone|are gone)"),
+    ("stmt", "{P} (passed|has passed|got through) (its|the) (inspection|safety check|check|audit)"),
+    ("stmt", "(they've|they have|the crew has|the police have|security has) (finished|wrapped up|packed up|left) (in|at|) {P}"),
+    ("cmd", "(don't|do not|no need to) (fret|stress|panic|fuss) about {P}"),
 ]
 
 WIDE = [
@@ -343,6 +347,10 @@ WIDE = [
     ("stmt", "(it's|it is|this is) (a|an) (wide|big|bulky|oversized|huge|large|awkward|extra wide) (load|one|delivery|shipment|consignment)"),
     ("stmt", "(big|wide|bulky|oversized) (load|cargo|item) (on board|today|this time|coming through)"),
     ("cmd", "(make sure|check) there's (room|space|enough width|clearance) for the {bulky_item}"),
+    ("stmt", "(the|) {wide_adj} {way} (are|is|would be|will be) (best|better|preferred|ideal|what we want|the way to go|good|perfect|fine|the safest bet)"),
+    ("bare", "(not|never|no|nothing) (the|too|) {narrow_adj} (please|this time|today|though|for this one|)"),
+    ("cmd", "(route|send|plan|take) (it|the robot|the cart|us) (along|through|down|via) the {wide_adj} {way}"),
+    ("stmt", "(it|the robot|the load) (needs|wants|likes) (wide|broad|big|open|spacious) (spaces|corridors|routes|aisles)"),
 ]
 
 NARROW = [
@@ -371,6 +379,9 @@ NARROW = [
     ("stmt", "(squeezing|slipping|threading) through (gaps|tight spots|the narrow bits|small openings) is (fine|ok|allowed|no problem)"),
     ("cmd", "(keep it|stay) (tight|compact|close in|narrow)"),
     ("cmd", "(take|follow) a (snug|close|tight) (route|path|line) (along|by|next to) the walls"),
+    ("stmt", "(the|) {narrow_adj} {way} (are|is|would be|will be) (best|better|preferred|ideal|what we want|the way to go|good|perfect|handy)"),
+    ("cmd", "(route|send|plan|take) (it|the robot|the cart|us) (along|through|down|via) the {narrow_adj} {way}"),
+    ("stmt", "(it|the robot|this one) (likes|prefers|is happy in|is built for) (tight|narrow|small|cramped|snug) (spaces|corridors|gaps|spots)"),
 ]
 
 CAREFUL = [
@@ -446,6 +457,9 @@ RAPID = [
     ("stmt", "(i'm|we're|they're|everyone's) (waiting|in a rush|desperate|panicking|tapping their feet) (for it|for this|here|)"),
     ("cmd", "(run|dash|race|zoom|speed|bolt|sprint|whizz|hurtle|rush|scoot|hare|pelt) (there|over|down|across|to it|along|back)"),
     ("stmt", "(the|) (patient|customer|surgeon|driver|team) (has|have) been waiting (for ages|an hour|too long|all morning)"),
+    ("bare", "(put some pep in it|get your skates on|look lively|pick up the pace|speed things up|don't hang about|at the double|put your foot down|like the wind|sharpish|make haste|hurry along|get a shift on|get a wriggle on|chop-chop|quick smart|double time|go like the clappers|move your bum|no slacking|pedal to the metal|giddy up|shake a leg|snap to it|on the hop)"),
+    ("stmt", "(we|they|i|you) (can't|cannot) (afford|wait) (any delay|to wait|long|for long|a minute longer)"),
+    ("stmt", "(the|) (clock|meter|timer) is (running|ticking|against us)"),
 ]
 
 WHEELED = [
@@ -459,6 +473,11 @@ WHEELED = [
     ("bare", "(no legs|not the dog|not the legged one|not the walker) (this time|today|), (it's|use) the {wheeled}"),
     ("stmt", "(it|the robot) (rolls|drives|wheels) (everywhere|around|along)"),
     ("bare", "(the|a|our|) {wheeled}"),
+    ("stmt", "(the|our) {wheeled} (will|can|is going to|should) (do|take|handle|manage) (it|this|the job|this one)"),
+    ("stmt", "(today|this time|for this job|for this run) (it's|we use|we have|we're using) the {wheeled}"),
+    ("bare", "{wheeled} (please|on this one|for this|for the job|if it's free)"),
+    ("cmd", "(let's|we'll|we will) (use|send|take) the {wheeled}"),
+    ("cmd", "(assign|give|hand) (it|this|the job|the run) to the {wheeled}"),
 ]
 
 LEGGED = [
@@ -471,6 +490,11 @@ LEGGED = [
     ("bare", "(no wheels|not the cart|not the wheeled one|not the trolley) (this time|today|), (it's|use) the {legged}"),
     ("stmt", "(it|the robot) (walks|trots|strides|steps|clambers) (everywhere|around|along|over things)"),
     ("bare", "(the|a|our|) {legged}"),
+    ("stmt", "(the|our) {legged} (will|can|is going to|should) (do|take|handle|manage) (it|this|the job|this one)"),
+    ("stmt", "(today|this time|for this job|for this run) (it's|we use|we have|we're using) the {legged}"),
+    ("bare", "{legged} (please|on this one|for this|for the job|if it's free)"),
+    ("cmd", "(let's|we'll|we will) (use|send|take) the {legged}"),
+    ("cmd", "(assign|give|hand) (it|this|the job|the run) to the {legged}"),
 ]
 
 GOAL = [
@@ -496,6 +520,8 @@ GOAL = [
     ("cmd", "(and|then) (finish|end) (there|at the end|up at the goal|the run at the goal)"),
     ("cmd", "(navigate|drive|go|travel) (to|towards) (the goal|your goal|the destination) (as normal|as usual|normally|like always|from here)"),
     ("cmd", "(get|bring|take) (it|yourself|the robot|the cart|the load) (over|down|across|) to the {goal}"),
+    ("bare", "(off you pop|off you trot|toddle off|on your way|be off with you|go on then|let's get going|off to the goal|go for it then|on you go|scoot|off we go then|let's do this|hit the road)"),
+    ("cmd", "(then|and then|after that|finally|) (just|) (go|head|carry on|continue) (to the end|home to the goal|to your goal|to the last point)"),
 ]
 
 UNSUPPORTED = [
@@ -644,6 +670,12 @@ OFFTOPIC = [
     ("stmt", "({sport}|the match|the game|the film) (starts|kicks off|is on|begins) at {time}"),
     ("stmt", "(i'm|i am|we're|she's|he's) (hungry|tired|bored|cold|sleepy|stressed|excited|happy|fed up)"),
     ("stmt", "(the|our) (team|department|company|school) (has|had|won|lost) (a great year|an award|the contract|the bid|a big client)"),
+    ("stmt", "(i'm|i am|we're|she's|he's|my wife is|my boss is) (thinking of|planning on|keen on|) (taking up|learning|trying|getting into) (running|yoga|the guitar|painting|swimming|climbing|chess|cycling|pottery|french|coding|baking)"),
+    ("stmt", "(i|we|she|he) (ran|walked|cycled|drove|swam) (a marathon|ten miles|to work|home|the whole way|around the park) (yesterday|last week|this morning|on sunday)"),
+    ("stmt", "(the|my|our) (sales|profits|numbers|scores|grades|rent|bills|salary) (went|are going|have gone|shot) (up|down) (fast|quickly|slowly|a lot|sharply) (this year|lately|again|)"),
+    ("stmt", "(she's|he's|my dad is|my sister is|they're|the new guy is) (a|an) (careful|careless|fast|slow|reckless|nervous|excellent|terrible) (driver|cook|worker|reader|typist|runner)"),
+    ("stmt", "(the|their|our) (wheels|legs|roof|bottom) (fell|dropped|came) (off|out of) (their|the|our) (campaign|plan|business|market|deal)"),
+    ("q", "(anyone|does anyone|who) (fancy|fancies|want|wants) (a brew|a cuppa|coffee|lunch|a drink|cake|a biscuit)"),
 ]
 
 FILLER = [
@@ -653,6 +685,8 @@ FILLER = [
     ("bare", "(hi|hello|hey|morning|evening) (robot|there|again|team|everyone|buddy|mate|all)"),
     ("bare", "(if you can|if possible|when you can|if you have time|if you get a chance|whenever suits|no pressure)"),
     ("bare", "(ok|right|alright|so|well|now|okay) (then|so|here goes|listen|here's the thing|let's see)"),
+    ("bare", "(okey doke|okie dokie|righto|right you are|gotcha|roger|roger that|copy that|understood|noted|will do|10-4|all good|no problem|no probs|cheers for that|thanks for that|ta for that|lovely stuff|spot on|champion|magic|smashing|ace|sweet)"),
+    ("bare", "(thanks|thank you|cheers|ta) (very much|ever so much|kindly|loads|heaps|muchly|robot|buddy|again|mate)"),
 ]
 
 RELATIVE = [
