@@ -392,3 +392,40 @@ def test_a_saved_roadmap_says_it_does_not_keep_the_constraints(tmp_path):
     save_map_roadmap(build_map_roadmap(grid, _request(clearance_m=0.5), cost_source="expert"), tmp_path / "r.npz")
     r = load_map_roadmap(tmp_path / "r.npz").query(START, GOAL, pixels=True)
     assert r.success and UNSAVED_CONSTRAINTS in r.notes
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**31 - 1), clearance=st.floats(0.1, 0.6), margin=st.floats(0.1, 0.8))
+def test_random_maps_keep_what_they_can_and_say_what_they_cannot(seed, clearance, margin):
+    """On random boxes-in-a-room maps: a hard clearance is kept on every sample between the
+    exempt ends, a hard margin's closest approach is at least the margin, and anything
+    penalised says so in the notes."""
+    rng = np.random.default_rng(seed)
+    occ = np.zeros((50, 70), dtype=bool)
+    occ[[0, -1], :] = True
+    occ[:, [0, -1]] = True
+    for _ in range(6):
+        r, c = rng.integers(3, 45), rng.integers(8, 62)
+        occ[r:r + rng.integers(2, 10), c:c + rng.integers(2, 10)] = True
+    occ[1:49, 1:5] = False
+    occ[1:49, 65:69] = False            # free strips at both ends for start and goal
+    grid = Grid(occ, RES, (0.0, 0.0, 0.0))
+    place = np.zeros_like(occ)
+    r, c = rng.integers(5, 40), rng.integers(15, 50)
+    place[r:r + 6, c:c + 6] = True
+    regions = regions_from_masks({"pit": place}, grid)
+    start, goal = (2.5, float(rng.integers(2, 48)) + 0.5), (66.5, float(rng.integers(2, 48)) + 0.5)
+    reading = dict(clearance_m=clearance, avoid=("pit",), margins={"pit": margin})
+    res = plan_on_map(grid, start, goal, _request(**reading), regions=regions, pixels=True, cost_source="expert",
+                      nodes=300)
+    if not res.success:
+        return
+    kept, closest = res.constraints["constraints"]
+    if kept["how"] == "hard":
+        assert _interior_clearance(res, clearance) >= clearance - 1e-6
+    else:
+        assert any("narrower than the clearance" in n for n in res.notes)
+    if res.places["mode"] == "impassable":
+        assert closest["honoured"] and res.closest_m["pit"] >= margin - 1e-6
+    else:
+        assert any("could not be made impassable" in n for n in res.notes)
