@@ -136,6 +136,11 @@ def _in(word: str, words: frozenset[str]) -> bool:
     return word in words or any(s in words for s in stems(word)[1:])
 
 
+#: Irregular past participles after "being" ("being swept", "being rebuilt").
+_IRREGULAR = frozenset("""swept rebuilt built dug laid set shut held done made kept used worn torn
+redone redecorated""".split())
+
+
 def state_of(items: Sequence) -> str | None:
     """"avoid" | "ok" | None: what the state words of a clause (its place items excluded)
     say about the place, negation applied ("not busy" is ok, "not open" is avoid); the last
@@ -144,6 +149,10 @@ def state_of(items: Sequence) -> str | None:
     last: str | None = None
     parity = 0
     for i, w in enumerate(words):
+        if w == "being" and i + 1 < len(words) and (words[i + 1].endswith("ed") or words[i + 1] in _IRREGULAR):
+            # "being cleaned", "being repainted": work in progress, whatever the verb
+            value = "avoid" if parity % 2 == 0 else "ok"
+            return value
         if w in NEGATORS or (w == "longer" and i > 0 and words[i - 1] == "no"):
             parity += 0 if w == "longer" else 1
             continue
