@@ -126,7 +126,7 @@ def test_parameters(willow):
     out = run_client("params", env)
     for name in ("regions_file", "instruction", "model", "nodes", "seed", "start", "planner_ids",
                  "planner_timeout", "map_topic", "plan_topic", "reading_topic", "keepout_mask_topic",
-                 "cost_mask_topic", "places_topic", "action_name"):
+                 "cost_mask_topic", "speed_mask_topic", "places_topic", "action_name", "max_speed"):
         assert name in out["listed"]
     assert out["values"][0] == str(WILLOW_REGIONS) and out["values"][2] == ["igprm"]
     assert out["set_instruction"]["successful"] and out["reading"]["reading"]["avoid"] == ["lobby"]

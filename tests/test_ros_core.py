@@ -208,6 +208,12 @@ def test_state_reads_a_sentence_once_and_refuses_a_bad_one(small_map):
     masks = state.masks()
     assert np.array_equal(masks["keepout"], keepout_values(keepout_masks(grid, state.regions, ["kitchen"])))
     assert np.array_equal(masks["cost"], cost_to_mask_values(result.cost_map, grid.occupancy))
+    assert masks["speed"].shape == grid.shape and not masks["speed"].any()  # no zone said: no limit anywhere
+    state.set_instruction("slow down in the kitchen")
+    speed = state.masks()["speed"]
+    inside = keepout_masks(grid, state.regions, ["kitchen"])["kitchen"] & ~grid.occupancy
+    assert (speed[inside] == 50).all() and not speed[~inside].any()
+    state.set_instruction("stay out of the kitchen")
     prepared = state.prepared
     state.set_instruction("keep to the wide corridors")
     state.set_instruction("stay out of the kitchen")

@@ -407,7 +407,7 @@ def speed_limits(grid: Grid, regions: Any, zones: Any = (), careful: bool = Fals
         pct = zone_speed(zone)
         if pct is None:
             continue
-        where = masks[regions.get(zone.place).name] if zone.place is not None else free
+        where = masks[regions.get(zone.place).name] & free if zone.place is not None else free
         limit = np.where(where, np.minimum(limit, pct), limit)
     if careful:
         near = free & (obstacle_distance_m(grid.occupancy, grid.resolution) < CAREFUL_MARGIN_M)

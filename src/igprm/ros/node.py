@@ -4,8 +4,8 @@ on topics and Nav2's ComputePathToPose action.
 In: ``/map`` (nav_msgs/OccupancyGrid, transient-local), ``/igprm/instruction``
 (std_msgs/String), ``/goal_pose`` (geometry_msgs/PoseStamped), ``/initialpose`` and
 ``/amcl_pose`` (PoseWithCovarianceStamped). Out: ``/plan`` (nav_msgs/Path), ``/igprm/reading``
-(std_msgs/String, JSON, transient-local), ``/igprm/keepout_mask`` and ``/igprm/cost_mask``
-(OccupancyGrid, transient-local), ``/igprm/places`` (MarkerArray, transient-local). Action
+(std_msgs/String, JSON, transient-local), ``/igprm/keepout_mask``, ``/igprm/cost_mask`` and
+``/igprm/speed_mask`` (OccupancyGrid, transient-local), ``/igprm/places`` (MarkerArray, transient-local). Action
 ``compute_path_to_pose`` (nav2_msgs/action/ComputePathToPose) when nav2_msgs is importable.
 
 Importing this module imports rclpy: set the DDS environment first (:mod:`igprm.ros.env`).
@@ -61,6 +61,7 @@ PARAMETERS: dict[str, tuple[Any, str]] = {
     "reading_topic": ("/igprm/reading", "std_msgs/String out: the reading or the refusal, JSON (transient-local)"),
     "keepout_mask_topic": ("/igprm/keepout_mask", "OccupancyGrid out: keepout filter mask, type 0"),
     "cost_mask_topic": ("/igprm/cost_mask", "OccupancyGrid out: the learned cost as a filter mask"),
+    "speed_mask_topic": ("/igprm/speed_mask", "OccupancyGrid out: SpeedFilter mask, type 1 (percent, 0 = no limit)"),
     "places_topic": ("/igprm/places", "visualization_msgs/MarkerArray out: the named places"),
     "action_name": ("compute_path_to_pose", "nav2_msgs/action/ComputePathToPose served here"),
 }
@@ -100,6 +101,7 @@ class PlannerNode(Node):
         self.plan_pub = self.create_publisher(Path, p("plan_topic"), 1)
         self.keepout_pub = self.create_publisher(OccupancyGrid, p("keepout_mask_topic"), LATCHED)
         self.cost_pub = self.create_publisher(OccupancyGrid, p("cost_mask_topic"), LATCHED)
+        self.speed_pub = self.create_publisher(OccupancyGrid, p("speed_mask_topic"), LATCHED)
         self.places_pub = self.create_publisher(MarkerArray, p("places_topic"), LATCHED)
         self.create_subscription(OccupancyGrid, p("map_topic"), self._guard("map", self.on_map), LATCHED)
         self.create_subscription(String, p("instruction_topic"), self._guard("instruction", self.on_instruction), 10)
@@ -219,6 +221,7 @@ class PlannerNode(Node):
         self.keepout_pub.publish(fill_map_message(OccupancyGrid(), masks["keepout"], grid, self.state.frame_id,
                                                   stamp))
         self.cost_pub.publish(fill_map_message(OccupancyGrid(), masks["cost"], grid, self.state.frame_id, stamp))
+        self.speed_pub.publish(fill_map_message(OccupancyGrid(), masks["speed"], grid, self.state.frame_id, stamp))
 
     def publish_places(self) -> None:
         regions = self.state.regions
