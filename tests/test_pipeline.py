@@ -396,12 +396,12 @@ def _run(capsys, *argv):
 def test_plan_command_writes_nav_msgs_path_and_nav2_mask(tmp_path, capsys, building, checkpoint):
     out, mask = tmp_path / "path.yaml", tmp_path / "mask.yaml"
     code, stdout, _ = _run(capsys, "plan", "--map", building, "--start=-2.5,10", "--goal", "8.5,2.5",
-                           "--instruction", "keep to the middle", "--model", checkpoint, "--out", out,
+                           "--instruction", "aim for wider paths", "--model", checkpoint, "--out", out,
                            "--nav2-mask", mask, "--plot", tmp_path / "plot.png", "--json")
     assert code == 0
     summary = json.loads(stdout.strip().splitlines()[-1])
     assert summary["success"] and summary["coordinates"] == "world"
-    assert summary["working"]["down"] == 5 and summary["instruction"] == "keep to the middle"
+    assert summary["working"]["down"] == 5 and summary["instruction"] == "aim for wider paths"
     doc = yaml.safe_load(out.read_text())
     assert doc["header"]["frame_id"] == "map"
     xy = np.array([[p["pose"]["position"]["x"], p["pose"]["position"]["y"]] for p in doc["poses"]])
@@ -417,7 +417,7 @@ def test_plan_command_writes_nav_msgs_path_and_nav2_mask(tmp_path, capsys, build
     assert np.array_equal(back.occupancy, grid.occupancy)
     values = load_nav2_mask(mask)
     assert values.min() >= 0 and values.max() <= 1
-    plan = plan_on_map(building, (-2.5, 10.0), (8.5, 2.5), "keep to the middle", model=checkpoint)
+    plan = plan_on_map(building, (-2.5, 10.0), (8.5, 2.5), "aim for wider paths", model=checkpoint)
     free = ~grid.occupancy
     assert np.abs(values[free] - plan.cost_map[free]).max() <= 0.0101
     assert (tmp_path / "plot.png").stat().st_size > 0

@@ -60,10 +60,10 @@ QUERIES = [((-0.5, 7.5), (6.5, 2.5)), ((0.5, 3.0), (5.0, 7.0)), ((2.0, 6.0), (-0
 
 
 def test_saved_roadmap_answers_like_a_fresh_build_with_the_same_seed(tmp_path, map_file, checkpoint):
-    built = build_map_roadmap(map_file, "keep to the middle", model=checkpoint, seed=7)
+    built = build_map_roadmap(map_file, "aim for wider paths", model=checkpoint, seed=7)
     path = save_map_roadmap(built, tmp_path / "rm.npz")
     loaded = load_map_roadmap(path, map=map_file)
-    fresh = build_map_roadmap(map_file, "keep to the middle", model=checkpoint, seed=7)
+    fresh = build_map_roadmap(map_file, "aim for wider paths", model=checkpoint, seed=7)
     assert np.array_equal(loaded.cost, fresh.cost)
     grid = loaded.grid
     for start, goal in QUERIES:
@@ -162,12 +162,12 @@ def _run(capsys, *argv):
 
 def test_roadmap_commands_build_once_and_query_many(tmp_path, capsys, map_file, checkpoint):
     rm = tmp_path / "rm.npz"
-    code, out, _ = _run(capsys, "roadmap", "build", "--map", map_file, "--instruction", "keep to the middle",
+    code, out, _ = _run(capsys, "roadmap", "build", "--map", map_file, "--instruction", "aim for wider paths",
                         "--model", checkpoint, "--seed", "7", "--out", rm)
     assert code == 0
     info = json.loads(out.strip().splitlines()[-1])
-    assert info["instruction"] == "keep to the middle" and info["model"] == checkpoint and info["nodes"] >= 300
-    fresh = build_map_roadmap(map_file, "keep to the middle", model=checkpoint, seed=7)
+    assert info["instruction"] == "aim for wider paths" and info["model"] == checkpoint and info["nodes"] >= 300
+    fresh = build_map_roadmap(map_file, "aim for wider paths", model=checkpoint, seed=7)
     for start, goal in QUERIES:
         code, out, _ = _run(capsys, "roadmap", "query", rm, f"--start={start[0]},{start[1]}",
                             f"--goal={goal[0]},{goal[1]}", "--map", map_file, "--json")
