@@ -390,6 +390,18 @@ def zone_speed(zone: Any) -> float | None:
     return None
 
 
+def reading_speed_limits(grid: Grid, regions: Any, reading: dict[str, Any] | None) -> np.ndarray:
+    """:func:`speed_limits` of a reading as JSON (``zones``, ``pace``): its zones (those
+    naming a place only with ``regions``) and, for a careful route, near obstacles."""
+    from igprm.reading.fields import Zone
+
+    reading = reading or {}
+    zones = tuple(Zone(**z) for z in reading.get("zones") or ())
+    if regions is None:
+        zones = tuple(z for z in zones if z.place is None)
+    return speed_limits(grid, regions, zones, reading.get("pace") == "careful")
+
+
 def speed_limits(grid: Grid, regions: Any, zones: Any = (), careful: bool = False) -> np.ndarray:
     """uint8 (H, W) Nav2 SpeedFilter mask values (percent of the maximum speed, 0 = no limit):
     each zone's limit (:func:`zone_speed`, rounded to a whole percent, at least 1) on the

@@ -275,9 +275,8 @@ class PlannerState:
         sentence's zones and, for a careful route, near obstacles: what ``igprm plan
         --speed-mask`` writes; percent of the maximum, 0 = no limit). Empty before a map or
         after a refusal."""
-        from igprm.dropin.constraints import speed_limits
+        from igprm.dropin.constraints import reading_speed_limits
         from igprm.exports import cost_to_mask_values, keepout_masks, keepout_values
-        from igprm.reading.fields import Zone
 
         if self.prepared is None or self.grid is None:
             return {}
@@ -290,9 +289,5 @@ class PlannerState:
         cost = self.prepared.cost_map()
         if cost is None:
             cost = np.zeros(grid.shape, dtype=np.float32)
-        reading = self.reading() or {}
-        zones = tuple(Zone(**z) for z in reading.get("zones") or ())
-        if any(z.place is not None for z in zones) and self.regions is None:
-            zones = tuple(z for z in zones if z.place is None)
-        speed = speed_limits(grid, self.regions, zones, reading.get("pace") == "careful")
+        speed = reading_speed_limits(grid, self.regions, self.reading())
         return {"keepout": keepout, "cost": cost_to_mask_values(cost, grid.occupancy), "speed": speed}
