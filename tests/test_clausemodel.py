@@ -20,10 +20,13 @@ from igprm.reading.training import clause_corpus as cc
 
 DEV_PATH = Path(cm.__file__).resolve().parent / "data" / "clause_dev.json"
 DEV2_PATH = DEV_PATH.with_name("clause_dev2.json")
+DEV3_PATH = DEV_PATH.with_name("clause_dev3.json")
 #: Dev accuracy measured when the model was trained (0.976, docs/clausemodel.md), minus a margin.
 DEV_ACCURACY_MIN = 0.90
-#: The second dev batch (76 clauses, written after the first score was seen), minus a margin.
-DEV2_ACCURACY_MIN = 0.85  # measured 0.934
+#: The later dev batches (76 and 89 clauses, docs/clausemodel.md), measured 0.987 and 0.944,
+#: minus a margin.
+DEV2_ACCURACY_MIN = 0.85
+DEV3_ACCURACY_MIN = 0.85
 #: Per-label dev accuracy floor (every label has >= 6 dev clauses).
 DEV_LABEL_MIN = 0.6
 
@@ -99,10 +102,11 @@ def test_dev_accuracy_holds():
         assert np.mean(mine) >= DEV_LABEL_MIN, label
 
 
-def test_second_dev_batch_accuracy_holds():
-    items = dev(DEV2_PATH)
+@pytest.mark.parametrize("path,bound", [(DEV2_PATH, DEV2_ACCURACY_MIN), (DEV3_PATH, DEV3_ACCURACY_MIN)])
+def test_later_dev_batches_accuracy_holds(path, bound):
+    items = dev(path)
     guesses = cm.guess_many([d["text"] for d in items])
-    assert np.mean([g.label == d["label"] for g, d in zip(guesses, items)]) >= DEV2_ACCURACY_MIN
+    assert np.mean([g.label == d["label"] for g, d in zip(guesses, items)]) >= bound
 
 
 def test_speed():
@@ -154,7 +158,7 @@ def test_no_benchmark_clause_in_training_data_or_dev():
     ours: set[str] = set()
     for rows in cc.training_corpora().values():
         ours |= {cc.overlap_form(t) for t, _, _ in rows}
-    ours |= {cc.overlap_form(d["text"]) for d in dev() + dev(DEV2_PATH)}
+    ours |= {cc.overlap_form(d["text"]) for p in (DEV_PATH, DEV2_PATH, DEV3_PATH) for d in dev(p)}
     ours |= {c for t in ours for c in cc.overlap_clauses(t)}
 
     counts = {"plain": [0, 0], "places": [0, 0]}

@@ -27,7 +27,8 @@ Labels:
 * ``filler``: pleasantries and filler alone ("please", "thanks", "whenever you're ready").
 
 The model: :func:`features` (word unigrams and bigrams with clause boundaries, skip-bigrams,
-character 3-5-grams within word boundaries, the number of PLACE mentions), hashed with
+words in a negation's scope marked as such, character 3-5-grams within word boundaries, the
+number of PLACE mentions), hashed with
 ``zlib.crc32`` into :data:`BUCKETS` buckets, each present feature weighted 1/sqrt(n); a
 linear softmax over them (weights + bias) with a temperature fitted on held-out generated
 data. Trained by ``tools/train_clause_model.py`` on the generated corpus
@@ -60,6 +61,12 @@ PLACE = "PLACE"
 _TOKEN = re.compile(r"PLACE|[a-z0-9]+(?:'[a-z]+)?|[?]")
 _APOSTROPHES = str.maketrans({"\u2019": "'", "\u2018": "'", "`": "'", "\u00b4": "'"})
 _P = "<P>"
+#: Words that turn the scope of the words after them (to the clause's end): each flips it,
+#: so "no need to avoid" is back to plain. Words in scope also give ``n:`` features.
+NEGATORS = frozenset({"not", "no", "never", "don't", "dont", "doesn't", "isn't", "aren't", "won't", "can't",
+                      "cannot", "mustn't", "shouldn't", "wasn't", "avoid", "avoiding", "skip", "skipping",
+                      "without", "nor", "bypass", "dodge", "shun", "instead", "rather", "except", "away",
+                      "out", "clear", "nothing", "nobody", "anything", "anywhere", "neither"})
 
 
 @dataclass(frozen=True)
@@ -87,6 +94,12 @@ def features(clause: str) -> list[int]:
     feats = [f"w:{w}" for w in words]
     feats += [f"b:{a} {b}" for a, b in zip(seq, seq[1:])]
     feats += [f"s:{a} {b}" for a, b in zip(seq, seq[2:])]
+    negated = False
+    for w in words:
+        if w in NEGATORS:
+            negated = not negated
+        elif negated:
+            feats.append(f"n:{w}")
     for w in words:
         if w == _P or w == "?" or len(w) < 2:
             continue
