@@ -33,7 +33,7 @@ GOAL_WORDS = frozenset("""go head move drive travel navigate proceed get make co
 start continue carry on your way route path trip plan find to towards toward the a an goal
 destination target end endpoint finish finishing point spot location position pose there
 it here back home over up down along then and now please just straight directly ahead let
-us let's lets get going begin off way""".split())
+us let's lets get going begin off way out before after once you we leave leaving set""".split())
 #: Words of the route: parts of the building, motions and manners of moving. A clause not
 #: understood that holds one is about the route (refused), else it is not (noted only).
 ROUTE_WORDS = frozenset("""go head move drive travel navigate proceed roll steer turn keep stay

@@ -156,7 +156,7 @@ def state_of(items: Sequence) -> str | None:
         if w in NEGATORS or (w == "longer" and i > 0 and words[i - 1] == "no"):
             parity += 0 if w == "longer" else 1
             continue
-        hazard = _in(w, HAZARD_STATES) or _in(w, HAZARD_EVENTS)
+        hazard = _in(w, HAZARD_STATES) or w in HAZARD_EVENTS  # an event noun as said ("watering" is no water)
         clear = w in CLEAR_STATES or (w == "again" and last is None)
         if hazard or clear:
             value = "avoid" if hazard else "ok"

@@ -419,6 +419,11 @@ class _ClauseReader:
                 k += 1
             named = bool(run) and (run[-1].norm.isdigit() or len(run[-1].norm) == 1)
             gerund = len(run) == 1 and run[0].norm.endswith("ing")  # "avoid going fast"
+            if run and start < run[0].start and k - len(run) - 1 >= 0 and items[k - len(run) - 1].kind == "place" \
+                    and len(run) == 1 and run[0].norm in _PLACE_SUFFIXES:
+                run = []  # "the library area": the known place's own word
+            if run and k < stop and items[k].norm in _OBJECT_STARTS:
+                run = []  # "and took your time": a verb and its object, not a name
             if run and not gerund and not any(
                     (it.norm in g.STRUCTURE_WORDS and not named) or it.norm in g.COPULAS
                     or it.norm in g.CLAUSE_STARTS or it.norm in g.PRONOUNS for it in run):
@@ -682,6 +687,10 @@ def _read(text: str, table: PlaceTable | None, max_speed: float | None = None) -
 
 
 _OPPOSITE_ROLE = {"avoid": "via", "via": "avoid"}
+#: Generic words after a known place that belong to it ("the library area").
+_PLACE_SUFFIXES = frozenset("area areas zone region section space part side end wing room bit".split())
+#: Words that start a verb's object: a "name" right before one is a verb ("took your time").
+_OBJECT_STARTS = frozenset("your my our their his her its the a an this that these those".split())
 #: Prepositions before the place of an errand ("from reception", "with security").
 _ERRAND_PREPS = frozenset("from at with to in into by".split())
 
