@@ -101,20 +101,18 @@ def blocked_grid(grid: Grid, avoid: np.ndarray) -> Grid:
 
 def visits(path_px: np.ndarray, masks: dict[str, np.ndarray], step: float = 0.25) -> dict[str, bool]:
     """Whether a path (original pixel points (x, y)) enters each mask, checked every
-    ``step`` px along every segment (the map's resolution and finer)."""
+    ``step`` px along every segment (the map's resolution and finer;
+    :func:`igprm.dropin.constraints.path_samples`)."""
+    from igprm.dropin.constraints import path_samples
+
     if len(path_px) == 0:
         return {name: False for name in masks}
-    pts = [path_px[:1]]
-    for a, b in zip(path_px[:-1], path_px[1:]):
-        n = max(1, int(math.ceil(float(np.hypot(*(b - a))) / step)))
-        t = np.linspace(0.0, 1.0, n + 1)[1:, None]
-        pts.append(a + t * (b - a))
-    p = np.concatenate(pts)
+    cells: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
     out = {}
     for name, mask in masks.items():
-        h, w = mask.shape
-        r = np.clip(np.floor(p[:, 1]).astype(int), 0, h - 1)
-        c = np.clip(np.floor(p[:, 0]).astype(int), 0, w - 1)
+        if mask.shape not in cells:
+            cells[mask.shape] = path_samples(path_px, mask.shape, step)
+        r, c = cells[mask.shape]
         out[name] = bool(mask[r, c].any())
     return out
 
