@@ -4,6 +4,7 @@ and lexicon words (:func:`items_of`), then cut into clauses (:func:`clauses_of`)
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Iterable, Sequence
 
 from igprm.reading import grammar as g
 from igprm.reading.lexicon import Entry, is_verb, lookup, stems
@@ -147,6 +148,18 @@ def clauses_of(items: list[Item]) -> list[tuple[list[Item], bool]]:
         current.append(item)
     close()
     return clauses
+
+
+def clause_words(items: Sequence[Item], places: bool = True) -> list[str]:
+    """The normalised words of a clause's items (multi-word items split), in order; without
+    the words of known place names when ``places`` is False ("the loading dock" is no errand)."""
+    return [w for it in items if places or it.kind != "place" for w in it.norm.split()]
+
+
+def has_phrase(words: Sequence[str], phrases: Iterable[tuple[str, ...]]) -> bool:
+    """Whether any of ``phrases`` (word tuples) occurs in ``words``."""
+    words = tuple(words)
+    return any(words[i:i + len(p)] == p for p in phrases for i in range(len(words) - len(p) + 1))
 
 
 def has_cue(items: list[Item]) -> bool:

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from typing import Sequence
 
+from igprm.reading.clauses import clause_words, has_phrase
 from igprm.reading.lexicon import stems
 
 #: Pleasantries, filler and address words: a clause of only these is neither read nor refused.
@@ -72,14 +73,10 @@ META_PHRASES = (("keep", "that", "in", "mind"), ("bear", "that", "in", "mind"), 
                 ("just", "so", "you", "know"), ("for", "your", "information"), ("in", "mind"))
 
 
-def _words(items: Sequence) -> list[str]:
-    return [w for it in items if it.kind != "punct" for w in it.norm.split()]
-
-
 def is_filler(items: Sequence) -> bool:
     """Whether a clause is only pleasantries and filler ("thanks!", "if you can", "please")."""
-    words = _words(items)
-    if any(tuple(words[i:i + len(m)]) == m for m in META_PHRASES for i in range(len(words))):
+    words = clause_words(items)
+    if has_phrase(words, META_PHRASES):
         rest = [w for w in words if w not in FILLER_WORDS and w not in ("keep", "bear", "with", "in", "mind",
                                                                           "plan", "act", "accordingly",
                                                                           "remember", "know", "information",
@@ -90,7 +87,7 @@ def is_filler(items: Sequence) -> bool:
 
 def is_goal_talk(items: Sequence) -> bool:
     """Whether a clause is route talk that sets nothing ("then head to the goal", "go")."""
-    words = _words(items)
+    words = clause_words(items)
     return bool(words) and all(w in GOAL_WORDS or w in FILLER_WORDS for w in words) and any(
         w in GOAL_WORDS and w not in FILLER_WORDS for w in words)
 
@@ -104,7 +101,7 @@ def is_question(words: Sequence[str], ends_with_question_mark: bool) -> bool:
         return False
     if any(tuple(words[:len(h)]) == h for h in REQUEST_HEADS):
         return False
-    if any(tuple(words[i:i + len(h)]) == h for h in REQUEST_INSIDE for i in range(len(words))):
+    if has_phrase(words, REQUEST_INSIDE):
         return False
     if words[0] in MODALS:  # "can the rover make a dash for the lift?": asks for an action
         return False

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from typing import Sequence
 
+from igprm.reading.clauses import clause_words, has_phrase
 from igprm.reading.lexicon import stems
 
 #: Words of a place's state that make it one to stay out of (adjectives and participles).
@@ -114,24 +115,6 @@ toilets bathroom restroom stairs stairwell lift elevator entrance exit ward bed 
 building floor level block shelf shelves rack racks""".split())
 
 
-def _words(items: Sequence) -> list[str]:
-    """The words of a clause outside its place names ("the loading dock" is no errand)."""
-    out: list[str] = []
-    for it in items:
-        if it.kind != "place":
-            out += it.norm.split()
-    return out
-
-
-def _has_phrase(words: list[str], phrases: Sequence[tuple[str, ...]]) -> bool:
-    for phrase in phrases:
-        n = len(phrase)
-        for i in range(len(words) - n + 1):
-            if tuple(words[i:i + n]) == phrase:
-                return True
-    return False
-
-
 def _in(word: str, words: frozenset[str]) -> bool:
     return word in words or any(s in words for s in stems(word)[1:])
 
@@ -145,7 +128,7 @@ def state_of(items: Sequence) -> str | None:
     """"avoid" | "ok" | None: what the state words of a clause (its place items excluded)
     say about the place, negation applied ("not busy" is ok, "not open" is avoid); the last
     state said wins ("closed this morning, open again now")."""
-    words = [w for it in items if it.kind != "place" for w in it.norm.split()]
+    words = clause_words(items, places=False)
     last: str | None = None
     parity = 0
     for i, w in enumerate(words):
@@ -163,8 +146,8 @@ def state_of(items: Sequence) -> str | None:
             if parity % 2 == 1:
                 value = "ok" if value == "avoid" else "avoid"
             last = value
-    if _has_phrase(words, HAZARD_PHRASES):
-        phrase_neg = any(w in NEGATORS for w in words) and not _has_phrase(
+    if has_phrase(words, HAZARD_PHRASES):
+        phrase_neg = any(w in NEGATORS for w in words) and not has_phrase(
             words, (("do", "not", "enter"), ("no", "entry"), ("not", "safe")))
         last = last or ("ok" if phrase_neg else "avoid")
     return last
@@ -183,15 +166,15 @@ def has_avoid_cue(items: Sequence) -> bool:
 
 def is_permission(items: Sequence) -> bool:
     """Whether the clause gives leave to use a place ("you may cross the lobby")."""
-    words = _words(items)
+    words = clause_words(items, places=False)
     return any(tuple(words[:len(h)]) == h or tuple(words[1:1 + len(h)]) == h for h in PERMISSION_HEADS)
 
 
 def is_errand(items: Sequence) -> bool:
     """Whether the clause is an errand or a motion to a place: an errand verb anywhere, a
     motion verb followed by a preposition of destination, or "on the way"."""
-    words = _words(items)
-    if _has_phrase(words, ON_THE_WAY):
+    words = clause_words(items, places=False)
+    if has_phrase(words, ON_THE_WAY):
         return True
     for i, w in enumerate(words):
         if _in(w, ERRAND_VERBS):

@@ -628,7 +628,7 @@ def _read(text: str, table: PlaceTable | None, max_speed: float | None = None) -
         problems += [m for m in unattached if m not in problems]
         if not v and not h and role is None and _dismisses(clause):
             role = "ok"  # "it doesn't matter how wide the gaps are": read, and it sets nothing
-        understood = bool(v or h or role or any(r in reader.span(clause[0], clause[-1]) for r in relative))
+        understood = _read_into(v, h, role, reader.span(clause[0], clause[-1]), relative)
         if layers == "learned":  # the learned layer alone: the rules' reading of the clause is dropped
             v, h, role, understood = [], [], None, False
         if layers != "rules" and not unattached and not is_filler(clause) \
@@ -646,8 +646,7 @@ def _read(text: str, table: PlaceTable | None, max_speed: float | None = None) -
         hits += h
         spans += s
         via_groups.append([hit for hit in h if hit.kind == "via"])
-        understood = bool(v or h or role or any(r in reader.span(clause[0], clause[-1]) for r in relative)) \
-            and not unattached
+        understood = _read_into(v, h, role, reader.span(clause[0], clause[-1]), relative) and not unattached
         span = reader.span(full[0], full[-1])
         coverage.add(span, clause, understood and not question, off=span in learned_off)
         last_passage = mentioned or last_passage
@@ -687,6 +686,13 @@ def _read(text: str, table: PlaceTable | None, max_speed: float | None = None) -
 
 
 _OPPOSITE_ROLE = {"avoid": "via", "via": "avoid"}
+
+
+def _read_into(votes: list[_Vote], hits: list[_PlaceHit], role: str | None, span: str, relative: list[str]) -> bool:
+    """Whether a clause was read into something: a field, a place, a role ("ok" included), or
+    a place named by relation (refused by name, so not "not understood")."""
+    return bool(votes or hits or role or any(r in span for r in relative))
+
 #: Generic words after a known place that belong to it ("the library area").
 _PLACE_SUFFIXES = frozenset("area areas zone region section space part side end wing room bit".split())
 #: Words that start a verb's object: a "name" right before one is a verb ("took your time").
@@ -723,7 +729,7 @@ def _not_a_place(span: str) -> bool:
     if not words:
         return True
     if len(words) == 1 and (words[0].endswith("ly") or words[0] in _NOT_NAMES
-                            or (is_verb(words[0]) and not lookup_place_noun(words[0]))):
+                            or (is_verb(words[0]) and words[0] not in _ROOM_NOUNS)):
         return True  # "see", "interact", "comfortably", "where": not the name of a place
     return (words[-1] in GROUND_WORDS or words[-1] in CARRIED_WORDS or words[0] in PRONOUN_SUBJECTS
             or words[-1] in _GOAL_NOUNS or any(w in TIME_WORDS for w in words))
@@ -736,11 +742,7 @@ all each either neither whichever wherever here there""".split())
 _GOAL_NOUNS = frozenset("goal goals destination target finish end endpoint".split())
 
 
-def lookup_place_noun(word: str) -> bool:
-    """Whether a verb-looking word is also a common noun of a room or area ("store", "park")."""
-    return word in _ROOM_NOUNS
-
-
+#: Verb-looking words that are also common nouns of a room or area ("store", "park").
 _ROOM_NOUNS = frozenset("""store stores office park dock bay hall lab kitchen lounge lobby ward gym
 library pantry garage shop study den cell storage""".split())
 

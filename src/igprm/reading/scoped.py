@@ -24,6 +24,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Sequence
 
+from igprm.reading.clauses import clause_words
 from igprm.reading.fields import CAREFUL_ZONE_SPEED, Zone
 from igprm.reading.quantities import MAX_CLEARANCE_M, Quantity, QuantityError, to_percent
 
@@ -67,14 +68,10 @@ class ScopedResult:
     consumed: list[tuple[int, int]] = field(default_factory=list)
 
 
-def _words(items: Sequence[Any]) -> list[str]:
-    return [w for it in items for w in it.norm.split()]
-
-
 def kept_from(items: Sequence[Any], hits: Sequence[Any]) -> tuple[str, str | None] | None:
     """What a clause keeps away from, for a distance said in the next clause ("stay well
     clear of the walls, a metre at least"): ("walls", None), ("place", name) or None."""
-    words = _words(items)
+    words = clause_words(items)
     if not any(w in AWAY_WORDS or w in ("avoid", "keep", "stay") for w in words):
         return None
     avoided = [h.name for h in hits if getattr(h, "kind", "") == "avoid"]
@@ -126,7 +123,7 @@ def scoped(items: Sequence[Any], quantities: Sequence[Quantity], pace: str | Non
     places = [(k, it.place) for k, it in enumerate(items) if it.kind == "place" and it.place]
     known = {name for _, name in places}
     places += [(len(items), name) for name in sorted(avoided - known)]  # spans avoided by a cue ("clear of X")
-    words = _words(items)
+    words = clause_words(items)
     distances = [q for q in quantities if not q.is_speed]
     speeds = [q for q in quantities if q.is_speed]
     starts = list(starts) if starts is not None else [0] * len(items)
