@@ -48,10 +48,9 @@ FROM_PACKAGE: frozenset[str] = frozenset({"__version__"})
 NARROWER: dict[str, tuple[str, ...]] = {
     "igprm.planning": ("igprm.grid", "igprm.costmap", "igprm.errors"),
     "igprm.integrations.nav2_route": ("igprm.errors", "igprm.planning", "igprm.support"),
-    # the ROS node: the drop-in planner's public entry points, the map rule, the file exports,
-    # and the sentence's one reading (igprm.costs) to show a refused sentence's reading
+    # the ROS node: the drop-in planner's public entry points, the map rule, the file exports
     "igprm.ros": ("igprm.errors", "igprm.grid", "igprm.maplimits", "igprm.mapio", "igprm.exports", "igprm.regions",
-                  "igprm.dropin", "igprm.costs"),
+                  "igprm.dropin"),
 }
 #: ``"module:attr"`` strings (tables imported on first use, like the embedder registry) that
 #: name a module above their own layer: (referring module, module named). Known debt, kept

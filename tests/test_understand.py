@@ -205,3 +205,13 @@ def _regions():
     path = Path(tempfile.mkdtemp(prefix="igprm-understand-")) / "rooms.yaml"
     path.write_text(_REGIONS_YAML)
     return load_regions(path)
+
+
+def test_a_refusal_carries_the_reading_it_was_made_from(files):
+    from igprm.dropin import build_map_roadmap
+    from igprm.errors import RefusedInstructionError
+
+    with pytest.raises(RefusedInstructionError) as info:
+        build_map_roadmap(str(files / "m.yaml"), "keep to the left side of the corridor", cost_source="expert",
+                          regions=str(files / "rooms.yaml"))
+    assert info.value.reading.not_understood == ("keep to the left side of the corridor",)

@@ -35,7 +35,7 @@ from igprm.dropin.constraints import (
 from igprm.dropin.places import blocked_grid, layout
 from igprm.dropin.prepared import MapRoadmap
 from igprm.dropin.result import MapPlanResult
-from igprm.errors import MapError, ParameterError
+from igprm.errors import IgprmError, MapError, ParameterError
 from igprm.grid import Grid
 from igprm.model.resolve import model_identity, resolve_model
 from igprm.planning.roadmap import build_roadmap, check_policy
@@ -85,8 +85,9 @@ def build_map_roadmap(map_path_or_grid: Any, instruction: str | None = None, *, 
     Raises:
         MapError, CostMapError, ModelError, InstructionError, RegionError, ParameterError:
             bad input (an unknown place names the known ones).
-        IrrelevantInstructionError, AmbiguousInstructionError (both InstructionError): the
-            instruction was refused (unless ``force``).
+        NotUnderstoodError, AmbiguousInstructionError (both RefusedInstructionError): the
+            instruction was refused (unless ``force``). A refusal by the gate carries the
+            sentence's reading as ``exc.reading``.
     """
     opts = PlanOptions.make(options, **overrides)
     t = time.perf_counter()
@@ -150,7 +151,11 @@ def prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, model
     verdict = None
     if source is not None:
         t = time.perf_counter()
-        verdict = source.gate(request)
+        try:
+            verdict = source.gate(request)
+        except IgprmError as exc:  # refused: the reading made for it travels with the error
+            exc.reading = request.reading if request is not None else None  # type: ignore[attr-defined]
+            raise
         timings["relevance_ms"] = (time.perf_counter() - t) * 1e3
     places = verdict.places if verdict is not None else PlaceRequest()
     said = Constraints.of(request.reading, place_set) if request is not None else None

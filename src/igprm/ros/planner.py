@@ -97,6 +97,7 @@ class PlannerState:
         self.prepared: Any = None
         self.refusal: str | None = None
         self.refused: str | None = None
+        self.refused_reading: dict[str, Any] | None = None  # a refused sentence's reading (JSON)
         self.prepare_ms: float | None = None
         self._cache: OrderedDict[tuple[Any, ...], Any] = OrderedDict()
 
@@ -132,6 +133,7 @@ class PlannerState:
         """Record that the map or the sentence (``what``: "map", "instruction") was refused;
         goals wait for the next map or sentence."""
         self.refused, self.refusal = what, reason
+        self.refused_reading = None
         logger.debug("refused %s: %s", what, reason)  # the node logs the one line
 
     def _prepare(self) -> None:
@@ -154,7 +156,8 @@ class PlannerState:
         except IgprmError as exc:
             self.prepared, self.prepare_ms = None, (time.perf_counter() - t) * 1e3
             self.refuse("instruction" if self.instruction is not None else "map", one_line(exc))
-            self._refused_reading = self._read_alone()
+            reading = getattr(exc, "reading", None)  # the planner's one reading of the refused sentence
+            self.refused_reading = reading.to_dict() if reading is not None else None
             return
         self.prepare_ms = (time.perf_counter() - t) * 1e3
         self.prepared = prepared
@@ -230,22 +233,9 @@ class PlannerState:
         """The structured reading of the prepared sentence, or of the refused one (what was
         and was not understood: its ``not_understood`` names the clauses); None without one."""
         if self.refused == "instruction":
-            return getattr(self, "_refused_reading", None)
+            return self.refused_reading
         info = getattr(self.prepared, "interpretation", None) or {}
         return info.get("reading")
-
-    def _read_alone(self) -> dict[str, Any] | None:
-        """The reading of the current sentence made as the planner makes it, for a refusal
-        (None when the sentence itself cannot be read: empty, too long)."""
-        if self.instruction is None:
-            return None
-        from igprm.costs import make_request
-
-        try:
-            return make_request(self.instruction, regions=self.regions,
-                                max_speed=self.settings.max_speed or None).reading.to_dict()
-        except IgprmError:
-            return None
 
     def report(self, refused: str | None = None, refusal: str | None = None) -> dict[str, Any]:
         """The JSON of /igprm/reading: ``instruction``, ``reading`` (also for a refused
