@@ -130,3 +130,55 @@ def test_grid_edges_link_the_four_connected_cells_without_corner_cutting():
 def test_repair_flag_is_checked():
     with pytest.raises(ParameterError, match="repair"):
         build_roadmap(np.zeros((8, 8), bool), None, policy="prm", nodes=5, repair="yes")
+
+
+def _rooms(seed: int, size: int = 96) -> np.ndarray:
+    """A grid of rooms with 1-2 px doors at random places (many roadmap components)."""
+    rng = np.random.default_rng(seed)
+    occ = np.zeros((size, size), dtype=bool)
+    for k in range(12, size, 16):
+        occ[k:k + 2, :] = True
+        occ[:, k:k + 2] = True
+    for k in range(12, size, 16):
+        for j in range(0, size, 16):
+            d = j + int(rng.integers(2, 12))
+            occ[k:k + 2, d:d + int(rng.integers(1, 3))] = False
+            occ[d:d + int(rng.integers(1, 3)), k:k + 2] = False
+    return occ
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 10_000), nodes=st.integers(30, 200), with_cost=st.booleans())
+def test_bridges_searched_in_growing_rounds_equal_one_search_over_whole_regions(seed, nodes, with_cost):
+    """The rounds of growing reach (only around components still unjoined) find the bridges
+    that one multi-source search over every broken region finds."""
+    import igprm.planning.repair as repair
+    import igprm.planning.roadmap as roadmap
+
+    monkeypatch = pytest.MonkeyPatch()
+    occ = _rooms(seed)
+    cost = None
+    if with_cost:
+        rng = np.random.default_rng(seed + 1)
+        cost = ndimage.gaussian_filter(rng.random(occ.shape), 3).astype(np.float32)
+        cost = (cost - cost.min()) / max(float(np.ptp(cost)), 1e-9)
+    calls = []
+    real = repair.find_bridges
+
+    def record(*args):
+        out = real(*args)
+        calls.append((args, out))
+        return out
+
+    with monkeypatch.context() as m:
+        m.setattr(roadmap, "find_bridges", record)
+        build_roadmap(occ, cost, nodes=nodes, policy="igprm" if with_cost else "prm", seed=seed, repair=True)
+    assume(any(out.joined for _, out in calls))
+    for args, rounds in calls:
+        with monkeypatch.context() as m:
+            m.setattr(repair, "_REACH_LIMIT", 0.0)          # the first round is whole regions
+            whole = repair.find_bridges(*args)
+        assert rounds.joined == whole.joined
+        np.testing.assert_array_equal(rounds.points, whole.points)
+        np.testing.assert_array_equal(rounds.edges, whole.edges)
+        np.testing.assert_allclose(rounds.weights, whole.weights)

@@ -19,11 +19,15 @@ A *level* says what counts as connected:
   connectivity; PRM roadmaps built with ``repair=True``).
 
 Per level: label the regions; find the regions holding nodes of two or more roadmap
-components; run one multi-source Dijkstra on the 8-connected grid of those regions (no
+components; run a multi-source Dijkstra on the 8-connected grid of those regions (no
 corner cutting, moves of 1 and sqrt(2) px) from the cells of their nodes; every grid edge
 whose two cells were reached from different components is a candidate bridge of length
 ``dist(u) + |uv| + dist(v)``; the shortest bridges that join components (Kruskal) are
-traced back to their two nodes. The traced chain (node, cell centres, node) is valid by
+traced back to their two nodes. The search runs in rounds of growing reach R (3 node
+spacings, then doubled): a round searches only the cells within 2R of the components not
+yet joined to their region's main component (the one with most nodes) and takes the
+bridges of length up to R, which are exactly those of one search over whole regions
+(tested); on a 16x-area building the first round covers 7 % of the map (1.4 s -> 0.4 s). The traced chain (node, cell centres, node) is valid by
 construction (every move stays inside free cells of the region); it is shortened greedily to
 the farthest chain point each waypoint sees (exact checks of
 :func:`igprm.planning.roadmap.free_and_weights`, peak below the level) and its inner
@@ -57,6 +61,10 @@ _LOOKAHEAD = 96
 _JOIN_RADIUS = 16
 #: The chain offsets a waypoint tries (a geometric ladder up to the look-ahead, and the end).
 _AHEAD = np.array([1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96])
+
+#: First reach of the bridge search (in node spacings, sqrt(free px / nodes)), its growth per
+#: round, and the reach (in map sides, H + W) beyond which a round searches whole regions.
+_REACH_SPACINGS, _REACH_GROWTH, _REACH_LIMIT = 3.0, 2.0, 0.5
 
 #: (p0, p1) -> (free, weight, peak cost) of segments; see roadmap.free_and_weights.
 Checker = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
@@ -140,6 +148,101 @@ def _shorten(chains: list[np.ndarray], check: Checker, level: float | None
     return out
 
 
+def _main_keys(keys: np.ndarray, counts: np.ndarray, ncomp: int) -> np.ndarray:
+    """The key (``region * ncomp + component``, sorted ``keys`` with node ``counts``) of each
+    region's main component: the one with the most nodes there (ties: the lowest)."""
+    regions = keys // ncomp
+    order = np.lexsort((keys, -counts, regions))       # per region: most nodes first
+    lead = np.concatenate([[True], regions[order][1:] != regions[order][:-1]])
+    return keys[order][lead]
+
+
+def _near_cells(cells: np.ndarray, reach: float, shape: tuple[int, int]) -> np.ndarray:
+    """bool (H, W): a superset of the cells within ``2 * reach`` px (chessboard, so also
+    along any path) of the flat ``cells``: the blocks of ``ceil(reach)`` px holding one, and
+    the two rings of blocks around them."""
+    h, w = shape
+    size = max(int(np.ceil(reach)), 1)
+    bh, bw = -(-h // size), -(-w // size)
+    marked = np.zeros((bh + 4, bw + 4), dtype=bool)
+    rows, cols = np.divmod(cells, w)
+    marked[rows // size + 2, cols // size + 2] = True
+    grown = marked.copy()
+    for shift in (1, 2):                               # two blocks each way: >= 2 * reach px
+        grown[shift:, :] |= marked[:-shift, :]
+        grown[:-shift, :] |= marked[shift:, :]
+    marked = grown.copy()
+    for shift in (1, 2):
+        grown[:, shift:] |= marked[:, :-shift]
+        grown[:, :-shift] |= marked[:, shift:]
+    blocks = grown[2:-2, 2:-2]
+    return np.repeat(np.repeat(blocks, size, axis=0), size, axis=1)[:h, :w]
+
+
+def _unjoined(keys: np.ndarray, main: np.ndarray, ncomp: int, parent: list[int]) -> np.ndarray:
+    """The components (of the ``region * ncomp + component`` ``keys``) not yet in one set of
+    the union-find ``parent`` with their region's ``main`` key's component."""
+    root_of_main = {int(k) // ncomp: _find(parent, int(k) % ncomp) for k in main.tolist()}
+    return np.array([c for r, c in (divmod(int(k), ncomp) for k in keys.tolist())
+                     if _find(parent, c) != root_of_main[r]], dtype=np.int64)
+
+
+def _bridge_round(zone: np.ndarray, src_cells: np.ndarray, src_nodes: np.ndarray, comp: np.ndarray,
+                  points: np.ndarray, above: float, reach: float | None, parent: list[int],
+                  chains: list[np.ndarray], ends: list[tuple[int, int]]) -> None:
+    """One round of the Kruskal bridges (module doc): over the cells of ``zone`` (bool
+    (H, W)), from the sorted flat ``src_cells`` of the nodes ``src_nodes`` (components
+    ``comp``), the bridges of total length in (``above``, ``reach``] px (``reach`` None:
+    no bound) that join two sets of the union-find ``parent`` (updated), shortest first;
+    their chains (K, 2) from node to node and end nodes are appended to ``chains``, ``ends``.
+
+    A bridge of total length T has every cell within T of its components' sources, and
+    each cell's nearest source within 2T; so where ``zone`` holds every cell within
+    ``2 * reach`` px of the sources of each component not yet joined to its region's main
+    one, the round finds exactly the bridges a search over whole regions would (ties
+    between equally near sources may be broken otherwise)."""
+    h, w = zone.shape
+    ids = np.flatnonzero(zone)                         # compact numbering of the zone's cells
+    lut = np.full(h * w, -1, dtype=np.int32)
+    lut[ids] = np.arange(len(ids), dtype=np.int32)
+    gu, gv, gw = grid_edges(zone)
+    u_all, v_all = lut[gu], lut[gv]
+    graph = csr_matrix((gw, (u_all, v_all)), shape=(len(ids), len(ids)))
+    inside = zone.ravel()[src_cells]
+    starts = lut[src_cells[inside]]                    # sorted, as src_cells
+    node_at = src_nodes[inside]
+    dist, pred, sources = dijkstra(graph, directed=False, indices=starts, min_only=True, return_predecessors=True)
+    which = np.minimum(np.searchsorted(starts, np.maximum(sources, 0)), len(starts) - 1)
+    cell_comp = np.where(sources >= 0, comp[node_at[which]], -1)
+    cu, cv = cell_comp[u_all], cell_comp[v_all]
+    cross = (cu != cv) & (cu >= 0) & (cv >= 0)
+    u, v, cu, cv = u_all[cross], v_all[cross], cu[cross], cv[cross]
+    total = dist[u] + gw[cross] + dist[v]
+    sel = total > above
+    if reach is not None:
+        sel &= total <= reach
+    u, v, cu, cv, total = u[sel], v[sel], cu[sel], cv[sel], total[sel]
+    if len(u) == 0:
+        return
+    # The shortest bridge of each component pair, shortest first (ties: by map cell).
+    pair = np.minimum(cu, cv).astype(np.int64) * len(parent) + np.maximum(cu, cv)
+    by_total = np.lexsort((ids[v], ids[u], total))
+    _, first = np.unique(pair[by_total], return_index=True)
+    for t in by_total[np.sort(first)]:                 # Kruskal: the bridges that join sets
+        a, b = _find(parent, int(cu[t])), _find(parent, int(cv[t]))
+        if a == b:
+            continue
+        parent[a] = b
+        chain_ids = np.asarray(_chain(pred, int(u[t]))[::-1] + _chain(pred, int(v[t])))
+        rows, cols = np.divmod(ids[chain_ids], w)
+        chain = np.stack([cols + 0.5, rows + 0.5], axis=1)
+        na = int(node_at[np.searchsorted(starts, chain_ids[0])])
+        nb = int(node_at[np.searchsorted(starts, chain_ids[-1])])
+        chain[0], chain[-1] = points[na], points[nb]
+        chains.append(chain)
+        ends.append((na, nb))
+
+
 def find_bridges(points: np.ndarray, edges: np.ndarray, peaks: np.ndarray, occupancy: np.ndarray,
                  cost: np.ndarray | None, level: float | None, budget: int, check: Checker) -> Bridges:
     """Bridges over one level (module doc) using at most ``budget`` new nodes.
@@ -167,49 +270,39 @@ def find_bridges(points: np.ndarray, edges: np.ndarray, peaks: np.ndarray, occup
     labels, nlab = label4(mask)
     region = labels.ravel()[cells]
     # Regions with nodes of two or more components (most roadmaps have none: stop early).
-    key = np.unique(region[nodes].astype(np.int64) * ncomp + comp[nodes])
+    key, per_key = np.unique(region[nodes].astype(np.int64) * ncomp + comp[nodes], return_counts=True)
     reg_of_key = key // ncomp
     if len(key) == len(np.unique(reg_of_key)):
         return empty
     counts = np.bincount(reg_of_key, minlength=nlab + 1)
     is_broken = counts > 1
     work = is_broken[labels]
-    gu, gv, gw = grid_edges(work)
-    graph_cells = csr_matrix((gw, (gu, gv)), shape=(h * w, h * w))
     src_nodes = nodes[is_broken[region[nodes]]]
     src_cells, first = np.unique(cells[src_nodes], return_index=True)
     src_nodes = src_nodes[first]                       # one node per source cell
-    dist, pred, sources = dijkstra(graph_cells, directed=False, indices=src_cells, min_only=True,
-                                   return_predecessors=True)
-    node_of_cell = np.full(h * w, -1, dtype=np.intp)
-    node_of_cell[src_cells] = src_nodes
-    cell_comp = np.where(sources >= 0, comp[node_of_cell[np.maximum(sources, 0)]], -1)
-    cu, cv = cell_comp[gu], cell_comp[gv]
-    cross = (cu != cv) & (cu >= 0) & (cv >= 0)
-    u, v, cu, cv = gu[cross], gv[cross], cu[cross], cv[cross]
-    if len(u) == 0:
-        return empty
-    total = dist[u] + gw[cross] + dist[v]
-    # The shortest bridge of each component pair, shortest first.
-    pair = np.minimum(cu, cv).astype(np.int64) * ncomp + np.maximum(cu, cv)
-    by_total = np.lexsort((v, u, total))
-    _, first = np.unique(pair[by_total], return_index=True)
-    order = by_total[np.sort(first)]
-    parent = list(range(int(comp.max()) + 1))
+    broken = is_broken[reg_of_key]
+    broken_keys = key[broken]
+    main = _main_keys(broken_keys, per_key[broken], ncomp)
+    src_comp = comp[src_nodes]
+    # Rounds of growing reach: each searches only around the components not yet joined to
+    # their region's main one, for the bridges longer than the last round's reach.
+    parent = list(range(ncomp))
     chains: list[np.ndarray] = []
     ends: list[tuple[int, int]] = []
-    for t in order:                         # Kruskal: the shortest bridges that join components
-        a, b = _find(parent, int(cu[t])), _find(parent, int(cv[t]))
-        if a == b:
-            continue
-        parent[a] = b
-        chain_cells = np.asarray(_chain(pred, int(u[t]))[::-1] + _chain(pred, int(v[t])))
-        rows, cols = np.divmod(chain_cells, w)
-        chain = np.stack([cols + 0.5, rows + 0.5], axis=1)
-        na, nb = int(node_of_cell[chain_cells[0]]), int(node_of_cell[chain_cells[-1]])
-        chain[0], chain[-1] = points[na], points[nb]
-        chains.append(chain)
-        ends.append((na, nb))
+    above, reach = 0.0, _REACH_SPACINGS * float(np.sqrt(mask.sum() / max(len(nodes), 1)))
+    while True:
+        unjoined = _unjoined(broken_keys, main, ncomp, parent)
+        if len(unjoined) == 0:
+            break
+        if reach is not None and reach > _REACH_LIMIT * (h + w):
+            reach = None                               # the rest: whole regions
+        zone = work if reach is None else work & _near_cells(src_cells[np.isin(src_comp, unjoined)], reach, (h, w))
+        _bridge_round(zone, src_cells, src_nodes, comp, points, above, reach, parent, chains, ends)
+        if reach is None:
+            break
+        above, reach = reach, reach * _REACH_GROWTH
+    if not chains:
+        return empty
     new_pts: list[np.ndarray] = []
     new_edges: list[tuple[int, int]] = []
     new_w: list[np.ndarray] = []
