@@ -219,8 +219,15 @@ def test_plan_on_synthetic_map_returns_a_collision_free_path_and_interpretation(
     assert sum(interp["probabilities"].values()) == pytest.approx(1.0, abs=1e-3)
     assert interp["intent"] == max(interp["probabilities"], key=interp["probabilities"].get)
     assert isinstance(interp["nearest"], str) and interp["nearest"]
-    drawing = r["roadmap"]
-    assert drawing["total_nodes"] == r["metrics"]["nodes"] and len(drawing["nodes"]) == drawing["total_nodes"]
+    ref = r["roadmap"]
+    assert set(ref) == {"id", "url", "total_nodes", "total_edges", "thinned"}
+    assert ref["total_nodes"] == r["metrics"]["nodes"] and ref["total_edges"] == r["metrics"]["edges"]
+    drawn = client.get(ref["url"])
+    assert drawn.status_code == 200 and drawn.headers["content-type"] == "application/json"
+    drawing = drawn.json()
+    assert drawing["id"] == ref["id"] and {k: drawing[k] for k in ("total_nodes", "total_edges", "thinned")} == \
+        {k: ref[k] for k in ("total_nodes", "total_edges", "thinned")}
+    assert len(drawing["nodes"]) == drawing["total_nodes"] and len(drawing["segments"]) == drawing["total_edges"]
     assert all(len(s) == 4 for s in drawing["segments"])
     assert_collision_free([s[:2] for s in drawing["segments"][:1]] + [drawing["segments"][0][2:]], SCENE.occupancy)
     assert r["cost_map"] == {"url": f"/api/results/{r['id']}/cost.png", "width": 64, "height": 64}
@@ -614,6 +621,7 @@ def test_tiny_load_test_has_no_errors() -> None:
     assert result["errors"] == 0 and result["requests"] == 10, result["error_samples"]
     assert 0 < result["p50_ms"] <= result["p99_ms"] <= result["max_ms"]
     assert result["throughput_rps"] > 0
+    assert result["drawings_fetched"] == 2 and 0 < result["answer_bytes"] < 20_000  # the drawings by reference
 
 
 def test_max_speed_turns_a_speed_in_metres_per_second_into_a_zone(client: TestClient) -> None:

@@ -5,10 +5,12 @@ the client and the server do not share one interpreter lock; ``--in-process`` ru
 in a thread instead), plans once per instruction to fill the roadmap cache (timed apart,
 ``warmup_ms``), then fires ``--requests`` (200) ``POST
 /api/plan`` requests at ``--concurrency`` (8) with httpx's async client, mixing a few
-instructions and start/goal pairs on one map. Reports errors (non-200 answers or failed
-requests), paths not found, latency p50 / p99 / mean / max in ms, throughput in requests/s
-and the machine's load average. With ``--json`` the last stdout line is one JSON object
-with ``errors``, ``p50_ms``, ``p99_ms`` and the rest.
+instructions and start/goal pairs on one map. Like the page, the client fetches each roadmap
+drawing an answer names once (``GET /api/roadmaps/{id}/drawing``, inside the latency of the
+first answer naming it). Reports errors (non-200 answers, failed requests or drawings),
+paths not found, latency p50 / p99 / mean / max in ms, throughput in requests/s, the median
+answer size and the machine's load average. With ``--json`` the last stdout line is one
+JSON object with ``errors``, ``p50_ms``, ``p99_ms`` and the rest.
 """
 
 from __future__ import annotations
@@ -71,38 +73,58 @@ def _stats(latencies_ms: Sequence[float]) -> dict[str, float | None]:
 
 
 async def _fire(url: str, bodies: list[dict[str, Any]], concurrency: int, timeout_s: float,
-                progress: bool) -> tuple[list[float], list[str], int, float]:
+                progress: bool) -> dict[str, Any]:
+    """Fire ``bodies`` as plan requests, ``concurrency`` at once, as the page does: each
+    roadmap drawing an answer names is fetched once (its first answer's latency includes
+    the fetch; later answers naming it wait for that fetch). Returns latencies (ms), error
+    texts, answers with a path not found, wall time (s), drawings fetched and the median
+    answer size (bytes)."""
     import httpx
     from tqdm import tqdm
 
     sem = asyncio.Semaphore(concurrency)
     latencies: list[float] = []
     errors: list[str] = []
+    sizes: list[int] = []
+    drawings: dict[str, asyncio.Task[None]] = {}
     no_path = 0
     bar = tqdm(total=len(bodies), desc="plan requests", unit="req", disable=not progress)
     limits = httpx.Limits(max_connections=concurrency, max_keepalive_connections=concurrency)
     async with httpx.AsyncClient(base_url=url, timeout=timeout_s, limits=limits) as client:
+        async def drawing(ref: dict[str, Any]) -> None:
+            res = await client.get(ref["url"])
+            if res.status_code != 200 or res.json().get("id") != ref["id"]:
+                raise RuntimeError(f"drawing {ref['url']}: HTTP {res.status_code}: {res.text[:200]}")
+
         async def one(body: dict[str, Any]) -> None:
             nonlocal no_path
             async with sem:
                 t = time.perf_counter()
                 try:
                     res = await client.post("/api/plan", json=body)
-                except httpx.HTTPError as exc:
+                    if res.status_code != 200:
+                        errors.append(f"HTTP {res.status_code}: {res.text[:200]}")
+                    else:
+                        sizes.append(len(res.content))
+                        results = res.json()["results"]
+                        for ref in (r["roadmap"] for r in results):
+                            if ref["id"] not in drawings:
+                                drawings[ref["id"]] = asyncio.ensure_future(drawing(ref))
+                        await asyncio.gather(*(drawings[r["roadmap"]["id"]] for r in results))
+                        if not all(r["success"] for r in results):
+                            no_path += 1
+                except (httpx.HTTPError, RuntimeError) as exc:
                     errors.append(f"{type(exc).__name__}: {exc}")
                 else:
                     latencies.append((time.perf_counter() - t) * 1e3)
-                    if res.status_code != 200:
-                        errors.append(f"HTTP {res.status_code}: {res.text[:200]}")
-                    elif not all(r["success"] for r in res.json()["results"]):
-                        no_path += 1
                 bar.update()
 
         t0 = time.perf_counter()
         await asyncio.gather(*(one(b) for b in bodies))
         wall = time.perf_counter() - t0
     bar.close()
-    return latencies, errors, no_path, wall
+    return {"latencies": latencies, "errors": errors, "no_path": no_path, "wall": wall,
+            "drawings_fetched": len(drawings), "answer_bytes": int(np.median(sizes)) if sizes else None}
 
 
 @contextlib.contextmanager
@@ -176,16 +198,17 @@ def run_serve_benchmark(*, requests: int = 200, concurrency: int = 8, map_id: st
                 if res.status_code != 200:
                     raise RuntimeError(f"warm-up request failed: HTTP {res.status_code}: {res.text[:300]}")
         warmup_ms = (time.perf_counter() - t) * 1e3
-        latencies, errors, no_path, wall = asyncio.run(
-            _fire(url, bodies, concurrency, settings.timeout_s + 5, progress))
+        fired = asyncio.run(_fire(url, bodies, concurrency, settings.timeout_s + 5, progress))
     load_after = os.getloadavg()
     return {
         "bench": "serve", "requests": requests, "concurrency": concurrency, "map": map_id, "model": model,
         "nodes": nodes, "instructions": len(instructions), "pairs": len(pairs),
         "worker_threads": settings.worker_threads, "server": "thread" if in_process else "child process",
-        "errors": len(errors), "error_samples": errors[:5],
-        "no_path": no_path, **_stats(latencies), "throughput_rps": round(requests / wall, 2) if wall > 0 else None,
-        "wall_s": round(wall, 3), "warmup_ms": round(warmup_ms, 1),
+        "errors": len(fired["errors"]), "error_samples": fired["errors"][:5], "no_path": fired["no_path"],
+        **_stats(fired["latencies"]),
+        "throughput_rps": round(requests / fired["wall"], 2) if fired["wall"] > 0 else None,
+        "wall_s": round(fired["wall"], 3), "warmup_ms": round(warmup_ms, 1),
+        "answer_bytes": fired["answer_bytes"], "drawings_fetched": fired["drawings_fetched"],
         "loadavg_before": [round(v, 2) for v in load_before], "loadavg_after": [round(v, 2) for v in load_after],
         "cpus": os.cpu_count(),
     }
@@ -221,6 +244,7 @@ def _run(args: argparse.Namespace) -> int:
     print(f"throughput {result['throughput_rps']} req/s over {result['wall_s']} s "
           f"(cache warm-up {result['warmup_ms']} ms); load average {result['loadavg_before']} -> "
           f"{result['loadavg_after']} on {result['cpus']} CPUs")
+    print(f"answer {result['answer_bytes']} bytes (median), {result['drawings_fetched']} roadmap drawings fetched")
     for sample in result["error_samples"]:
         print(f"  error: {sample}")
     if args.json:

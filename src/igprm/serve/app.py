@@ -38,6 +38,8 @@ from igprm.serve.settings import Settings
 logger = logging.getLogger(__name__)
 
 STATIC_DIR = Path(__file__).resolve().parent / "static"
+#: Caching of a roadmap drawing (its URL names its content).
+DRAWING_CACHE_CONTROL = "public, max-age=31536000, immutable"
 T = TypeVar("T")
 EngineFactory = Callable[[Settings, MapStore, ResultStore], PlanEngine]
 
@@ -230,9 +232,18 @@ def create_app(settings: Settings | None = None, *, engine_factory: EngineFactor
                 raise ApiError(422, "invalid_regions", f"regions {body.regions!r} belong to map {found.map_id!r}, "
                                                        f"not {body.map!r}")
             query = dataclasses.replace(query, regions=found.regions, regions_id=found.id)
-        # rendered in the worker thread, the roadmap drawing's text spliced in (engine.plan_json):
-        # neither FastAPI's recursive encoder nor a json.dumps of ~80 kB on the event loop
+        # rendered in the worker thread (engine.plan_json), not by FastAPI's encoder on the event loop
         return Response(await blocking(engine.plan_json, query), media_type="application/json")
+
+    @app.get("/api/roadmaps/{drawing_id}/drawing")
+    async def roadmap_drawing(drawing_id: str, request: Request) -> Response:
+        # The id is a hash of the drawing's bytes: the same URL always answers the same
+        # bytes, so browsers may keep it for good and revalidate with the ETag.
+        headers = {"ETag": f'"{drawing_id}"', "Cache-Control": DRAWING_CACHE_CONTROL}
+        text = engine.drawing(drawing_id)
+        if _etag_matches(request.headers.get("if-none-match"), drawing_id):
+            return Response(status_code=304, headers=headers)
+        return Response(text, media_type="application/json", headers=headers)
 
     @app.get("/api/results/{result_id}/cost.png")
     async def result_cost(result_id: str) -> Response:
@@ -266,6 +277,14 @@ def create_app(settings: Settings | None = None, *, engine_factory: EngineFactor
                         headers={"Content-Disposition": f'attachment; filename="speed_mask-{result_id}.zip"'})
 
     return app
+
+
+def _etag_matches(header: str | None, tag: str) -> bool:
+    """Whether an ``If-None-Match`` header names the entity tag ``tag`` (or is ``*``)."""
+    if not header:
+        return False
+    tags = [t.strip().removeprefix("W/").strip('"') for t in header.split(",")]
+    return "*" in tags or tag in tags
 
 
 def _is_regions_upload(path: str) -> bool:

@@ -8,6 +8,7 @@ Everything here is blocking (torch, numpy, scipy); the app runs it in worker thr
 
 from __future__ import annotations
 
+import hashlib
 import json
 import logging
 import threading
@@ -19,8 +20,8 @@ import numpy as np
 
 from igprm.envs import ENVS, INTENTS
 from igprm.errors import IgprmError, InstructionError, RefusedInstructionError
-from igprm.serve.http_errors import ApiError, from_library_error
-from igprm.serve.lru import BuildCache
+from igprm.serve.http_errors import ApiError, from_library_error, not_found
+from igprm.serve.lru import BuildCache, LRUStore
 from igprm.serve.maps import MapEntry, MapStore
 from igprm.serve.results import ResultStore, StoredResult
 from igprm.serve.settings import Settings
@@ -31,6 +32,8 @@ logger = logging.getLogger(__name__)
 EXAMPLES_PER_INTENT = 3
 #: Digits kept in drawn coordinates (pixels).
 DRAW_DIGITS = 2
+#: Hex digits of a drawing id (of its JSON's SHA-256).
+DRAWING_ID_HEX = 20
 
 
 def dumps(value: Any) -> str:
@@ -41,17 +44,36 @@ def dumps(value: Any) -> str:
 
 @dataclass(frozen=True)
 class Prepared:
-    """A cached roadmap (:class:`~igprm.dropin.MapRoadmap`), its drawing JSON (the dict and
-    its text, rendered once: most of an answer's bytes, the same in every answer of this
-    roadmap), and the lock its queries take (they fill the roadmap's lazy lookup tables)."""
+    """A cached roadmap (:class:`~igprm.dropin.MapRoadmap`), its drawing (:func:`roadmap_json`)
+    and the lock its queries take (they fill the roadmap's lazy lookup tables).
+
+    The drawing is most of what a roadmap weighs in JSON (about 80 kB at 300 nodes) and the
+    same for every query of the roadmap, so answers carry only a reference to it
+    (``reference``: ``id``, ``url`` and the counts) and ``GET /api/roadmaps/{id}/drawing``
+    serves ``drawing_text`` once per roadmap. The id is a hash of the drawing's JSON, so the
+    same id always names the same bytes (the endpoint may be cached as immutable).
+    """
 
     roadmap: Any
     drawing: dict[str, Any]
     lock: threading.Lock = field(default_factory=threading.Lock, compare=False, repr=False)
-    drawing_text: str = field(init=False, compare=False, repr=False)
+    drawing_id: str = field(init=False, compare=False)
+    drawing_text: bytes = field(init=False, compare=False, repr=False)
+    reference: dict[str, Any] = field(init=False, compare=False, repr=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "drawing_text", dumps(self.drawing))
+        body = dumps(self.drawing)
+        ident = "rm-" + hashlib.sha256(body.encode("utf-8")).hexdigest()[:DRAWING_ID_HEX]
+        object.__setattr__(self, "drawing_id", ident)
+        object.__setattr__(self, "drawing_text", ('{"id":' + dumps(ident) + "," + body[1:]).encode("utf-8"))
+        object.__setattr__(self, "reference", {
+            "id": ident, "url": drawing_url(ident),
+            **{k: self.drawing[k] for k in ("total_nodes", "total_edges", "thinned")}})
+
+
+def drawing_url(drawing_id: str) -> str:
+    """Where ``GET`` serves the roadmap drawing ``drawing_id``."""
+    return f"/api/roadmaps/{drawing_id}/drawing"
 
 
 @dataclass(frozen=True)
@@ -131,6 +153,9 @@ class PlanEngine:
         self.results = results
         self.models = available_models()
         self.roadmaps: BuildCache[tuple[Any, ...], Any] = BuildCache(settings.roadmap_cache)
+        #: Roadmap drawings (JSON bytes) by id, as many as results are kept (each stored
+        #: result's drawing stays available while the result does).
+        self.drawings: LRUStore[str, bytes] = LRUStore(settings.result_cache)
         self._model_lock = threading.Lock()
         self._warm: set[str] = set()
 
@@ -198,7 +223,8 @@ class PlanEngine:
 
     def plan(self, query: PlanQuery) -> dict[str, Any]:
         """Plan every instruction of ``query``; the JSON response of ``POST /api/plan`` as a
-        dict (:meth:`plan_json` gives it as the bytes the app sends).
+        dict (:meth:`plan_json` gives it as the bytes the app sends). Each result's
+        ``roadmap`` is the reference to its drawing (:attr:`Prepared.reference`).
 
         Raises:
             ApiError: 404 unknown map, 413 map above the cap, 422 bad points, instructions,
@@ -206,21 +232,30 @@ class PlanEngine:
         """
         head, results = self._plan(query)
         server_ms = head.pop("server_ms")
-        return {**head, "results": [{**out, "roadmap": prepared.drawing} for out, prepared in results],
+        return {**head, "results": [{**out, "roadmap": prepared.reference} for out, prepared in results],
                 "server_ms": server_ms}
 
     def plan_json(self, query: PlanQuery) -> bytes:
-        """:meth:`plan` rendered as UTF-8 JSON, each result's roadmap drawing spliced in from
-        its prepared text (rendering the drawing again would cost more than the query)."""
-        head, results = self._plan(query)
-        server_ms = head.pop("server_ms")
-        parts = [dumps(out)[:-1] + ',"roadmap":' + prepared.drawing_text + "}" for out, prepared in results]
-        return (dumps(head)[:-1] + ',"results":[' + ",".join(parts) + '],"server_ms":' + dumps(server_ms)
-                + "}").encode("utf-8")
+        """:meth:`plan` rendered as UTF-8 JSON (in the caller's thread: the app's worker)."""
+        return dumps(self.plan(query)).encode("utf-8")
+
+    def drawing(self, drawing_id: str) -> bytes:
+        """The JSON bytes of the roadmap drawing ``drawing_id`` (``{"id", "nodes",
+        "segments", "total_nodes", "total_edges", "thinned"}``, :func:`roadmap_json`).
+
+        Raises:
+            ApiError: 404 ``unknown_roadmap`` for an id this server has not answered with
+                or no longer keeps.
+        """
+        text = self.drawings.get(drawing_id)
+        if text is None:
+            raise not_found("roadmap", f"unknown roadmap id {drawing_id!r} (drawings are kept for the "
+                                       f"{self.drawings.capacity} most recent; plan again to get a current id)")
+        return text
 
     def _plan(self, query: PlanQuery) -> tuple[dict[str, Any], list[tuple[dict[str, Any], Prepared]]]:
         """(the answer without its results, with ``server_ms`` last; per instruction its
-        result JSON without the roadmap drawing, and its prepared roadmap)."""
+        result JSON without the roadmap reference, and its prepared roadmap)."""
         t0 = time.perf_counter()
         s = self.settings
         entry = self.maps.get(query.map_id)
@@ -263,7 +298,8 @@ class PlanEngine:
         with prepared.lock:
             result = prepared.roadmap.query(start, goal, pixels=True)
         stored = self.results.add(entry.id, text, model_name, result)
-        return result_json(stored, None, hit=hit, prepare_ms=prep_ms), prepared
+        self.drawings.put(prepared.drawing_id, prepared.drawing_text)
+        return result_json(stored, hit=hit, prepare_ms=prep_ms), prepared
 
 
 def _thin(n: int, limit: int, seed: int = 0) -> np.ndarray:
@@ -291,12 +327,10 @@ def roadmap_json(map_roadmap: Any, max_edges: int) -> dict[str, Any]:
             "thinned": bool(len(node_idx) < len(pts) or len(edge_idx) < len(rm.edges))}
 
 
-def result_json(stored: StoredResult, drawing: dict[str, Any] | None, *, hit: bool,
-                prepare_ms: float) -> dict[str, Any]:
-    """The JSON of one planned instruction (see docs/web.md); ``drawing`` is the
-    :func:`roadmap_json` of its roadmap (plain lists, added as they are; None: no
-    ``roadmap`` key, for a caller that splices in the drawing's text); ``relevance`` is the
-    gate's verdict where it ran one (the interpretation's)."""
+def result_json(stored: StoredResult, *, hit: bool, prepare_ms: float) -> dict[str, Any]:
+    """The JSON of one planned instruction without its ``roadmap`` reference (see
+    docs/web.md; :meth:`PlanEngine.plan` adds it); ``relevance`` is the gate's verdict where
+    it ran one (the interpretation's)."""
     from igprm.support import to_jsonable
 
     result = stored.result
@@ -305,7 +339,7 @@ def result_json(stored: StoredResult, drawing: dict[str, Any] | None, *, hit: bo
     rel = (interpretation or {}).get("relevance")
     timings = dict(summary["timings"])
     timings["prepare_ms"] = round(prepare_ms, 3)
-    out = to_jsonable({
+    return to_jsonable({
         "id": stored.id,
         "instruction": stored.instruction,
         "model": stored.model,
@@ -333,6 +367,3 @@ def result_json(stored: StoredResult, drawing: dict[str, Any] | None, *, hit: bo
         "cached": bool(hit),
         "timings": timings,
     })
-    if drawing is not None:
-        out["roadmap"] = drawing
-    return out

@@ -19,7 +19,7 @@ const $ = (id) => document.getElementById(id);
 
 const state = {
   maps: [], models: [], map: null, mapImage: null, mapPixels: null,
-  start: null, goal: null, response: null, request: null, costImages: {}, mapToken: 0,
+  start: null, goal: null, response: null, request: null, costImages: {}, drawings: new Map(), mapToken: 0,
   regionSets: [], regions: null, labelBoxes: [],
 };
 
@@ -55,6 +55,18 @@ async function api(path, options) {
     throw err;
   }
   return body;
+}
+
+// Roadmap drawings by id (an answer names its roadmap's drawing; the same id is the same
+// drawing, so each is fetched once), the most recent DRAWINGS_KEPT of them.
+const DRAWINGS_KEPT = 32;
+
+async function loadDrawing(ref) {
+  if (!state.drawings.has(ref.id)) {
+    state.drawings.set(ref.id, await api(ref.url));
+    while (state.drawings.size > DRAWINGS_KEPT) state.drawings.delete(state.drawings.keys().next().value);
+  }
+  return state.drawings.get(ref.id);
 }
 
 function loadImage(url) {
@@ -365,17 +377,18 @@ function drawScene(canvas, result) {
   if (result) {
     const cost = state.costImages[result.id];
     if (cost && $("show-cost").checked) ctx.drawImage(cost, 0, 0, canvas.width, canvas.height);
-    if ($("show-roadmap").checked) {
+    const drawing = state.drawings.get(result.roadmap.id);
+    if (drawing && $("show-roadmap").checked) {
       ctx.strokeStyle = EDGE_COLOR;
       ctx.lineWidth = 1;
       ctx.beginPath();
-      for (const [x1, y1, x2, y2] of result.roadmap.segments) {
+      for (const [x1, y1, x2, y2] of drawing.segments) {
         ctx.moveTo(x1 * sx, y1 * sy);
         ctx.lineTo(x2 * sx, y2 * sy);
       }
       ctx.stroke();
       ctx.fillStyle = NODE_COLOR;
-      for (const [x, y] of result.roadmap.nodes) ctx.fillRect(x * sx - 1, y * sy - 1, 2, 2);
+      for (const [x, y] of drawing.nodes) ctx.fillRect(x * sx - 1, y * sy - 1, 2, 2);
     }
   }
   drawRegions(canvas, ctx, sx, sy, main);
@@ -473,7 +486,7 @@ async function plan(force) {
     });
     await Promise.all(data.results.map(async (r) => {
       if (r.cost_map.url && !state.costImages[r.id]) state.costImages[r.id] = await loadImage(r.cost_map.url);
-    }));
+    }).concat(data.results.map((r) => loadDrawing(r.roadmap))));
     state.response = data;
     window.igprm.lastResult = data;
     window.igprm.lastError = null;
