@@ -14,7 +14,8 @@ Each source has a ``name`` (what the result reports as its cost source), a worki
 ``scale`` (m/px it wants the map at; None: the map's own pixels), ``gate(request)`` (the one
 gate, :mod:`igprm.costs.gating`), ``cost(working, request, resampling)`` (float32 (H, W) in
 [0, 1] on the working map) and ``interpretation(request, verdict)`` (what was understood,
-plain JSON, or None).
+plain JSON, or None). A learned cost map is predicted once per network input
+(:mod:`igprm.costs.memo`): sentences read alike on one map share it.
 """
 
 from __future__ import annotations
@@ -91,8 +92,14 @@ class LearnedCost:
             from igprm.errors import ParameterError
 
             raise ParameterError("a learned cost needs an instruction")
-        return predict_tiled(self.model, working, self.vectors([request])[0], tile=self.tile, margin=self.margin,
-                             progress=self.progress)
+        from igprm.costs.memo import input_key, remembered
+
+        vector = self.vectors([request])[0]
+        channels = self.model.map_channels(working)
+        key = input_key(channels[0], vector, self.tile, self.margin)
+        return remembered(self.model, key, lambda: predict_tiled(
+            self.model, working, vector, tile=self.tile, margin=self.margin, progress=self.progress,
+            channels=channels))
 
     def interpretation(self, request: Request | None, verdict: Verdict | None = None) -> dict[str, Any] | None:
         """The reading, the intent the network was conditioned on (``intent``, with what it

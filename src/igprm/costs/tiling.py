@@ -21,7 +21,7 @@ from igprm.grid import Grid
 logger = logging.getLogger(__name__)
 
 #: Largest window side (working px) predicted in one pass, and the context dropped per side.
-DEFAULT_TILE, DEFAULT_MARGIN = 512, 48
+DEFAULT_TILE, DEFAULT_MARGIN = 768, 48
 
 
 def tile_windows(size: int, tile: int, margin: int, align: int = 1) -> list[tuple[int, int, int, int]]:
@@ -56,14 +56,16 @@ def check_tiling(tile: Any, margin: Any) -> tuple[int, int]:
 
 
 def predict_tiled(network: Any, grid: Grid, embedding: np.ndarray, *, tile: int = DEFAULT_TILE,
-                  margin: int = DEFAULT_MARGIN, progress: bool = False) -> np.ndarray:
+                  margin: int = DEFAULT_MARGIN, progress: bool = False,
+                  channels: tuple[np.ndarray, Any] | None = None) -> np.ndarray:
     """Cost map float32 (H, W) in [0, 1] of ``grid`` (already at working scale) under one
     conditioning vector ``embedding`` (float (d,) or (1, d)), predicted in windows (module
     docstring).
 
     ``network`` needs ``map_channels(grid) -> ((1 + C, H, W), missing layer names)`` and
     ``predict_embedded(maps (N, 1 + C, h, w), embeddings (N, d)) -> (N, h, w)``, as
-    :class:`igprm.CostModel` has; ``network.net.size_multiple`` (if any) aligns the windows.
+    :class:`igprm.CostModel` has; ``network.net.size_multiple`` (if any) aligns the windows;
+    ``channels``: that ``map_channels(grid)`` result when the caller has it already.
 
     Raises:
         ParameterError: a bad tile or margin.
@@ -71,7 +73,7 @@ def predict_tiled(network: Any, grid: Grid, embedding: np.ndarray, *, tile: int 
     """
     tile, margin = check_tiling(tile, margin)
     emb = np.asarray(embedding, dtype=np.float32).reshape(1, -1)
-    maps, missing = network.map_channels(grid)
+    maps, missing = network.map_channels(grid) if channels is None else channels
     if missing:
         logger.info("map has no layer(s) %s; the model reads them as 0", ", ".join(missing))
     h, w = grid.shape
