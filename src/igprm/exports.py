@@ -53,17 +53,16 @@ import json
 import logging
 import math
 import os
+import re
 from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
-import yaml
-from PIL import Image
 
 from igprm.costmap import check_cost_map
 from igprm.errors import CostMapError, MapError, ParameterError, PointError, RegionError
 from igprm.grid import Grid
-from igprm.mapio import read_map_values
+from igprm.mapio import read_map_values, write_pgm
 
 logger = logging.getLogger(__name__)
 
@@ -85,6 +84,19 @@ MASK_MAX_FREE = 99
 NAV2_FREE, NAV2_INSCRIBED, NAV2_LETHAL, NAV2_UNKNOWN = 0, 253, 254, 255
 #: Consumers whose value -> cost conversion :func:`nav2_costs` reproduces.
 NAV2_CONSUMERS: tuple[str, ...] = ("filter", "static_layer")
+#: The PGM grey level of each mask value 0..100 (:func:`mask_values_to_pixels`' formula).
+_MASK_GREY = np.floor(2.55 * (100.0 - np.arange(101, dtype=np.float64)) + 0.5).astype(np.uint8)
+#: Cells per block when a cost map becomes mask pixels: the float64 temporaries stay a few
+#: megabytes on any map (a 17.6 Mpx map whole took 140 MB per temporary, and longer).
+MASK_BLOCK_CELLS = 1 << 18
+#: Strings PyYAML writes plain and unchanged (a conservative subset: a frame id or a file
+#: name that no YAML 1.1 resolver reads as a number, bool, null or date); others go
+#: through PyYAML itself.
+_PLAIN_FRAME = re.compile(r"[A-Za-z_][A-Za-z0-9_/]{0,39}")
+_PLAIN_FILE = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,59}\.pgm")
+_YAML_WORDS = frozenset({"yes", "no", "true", "false", "on", "off", "null", "y", "n"})
+#: PyYAML's line width: a longer line might be folded, so the template gives way to PyYAML.
+_YAML_WIDTH = 80
 
 
 # --------------------------------------------------------------------------- paths
@@ -181,15 +193,16 @@ def nav_msgs_yaml(doc: Mapping[str, Any]) -> str:
     """The YAML text of a :func:`path_to_nav_msgs` dict: exactly what
     ``yaml.safe_dump(doc, sort_keys=False, default_flow_style=False)`` writes (tested), each
     pose from one template instead of PyYAML's per-node emitter (about 1 ms instead of
-    70 for a 50-pose path). A frame id that PyYAML would not write plain and unchanged as
-    it stands falls back to PyYAML itself."""
+    70 for a 50-pose path), PyYAML not even imported for a plain frame id such as ``map``.
+    A frame id that PyYAML might not write plain and unchanged, or a header of another
+    shape, falls back to PyYAML itself."""
     header = doc["header"]
-    head = yaml.safe_dump({"header": header}, sort_keys=False, default_flow_style=False)
-    frame = header["frame_id"]
-    lines = head.splitlines()
-    if (not isinstance(frame, str) or len(frame) > 40 or lines[-1] != f"  frame_id: {frame}"
-            or any(pose["header"] != header for pose in doc["poses"])):
+    head = _header_yaml(header)
+    if head is None or any(pose["header"] != header for pose in doc["poses"]):
+        import yaml
+
         return yaml.safe_dump(doc, sort_keys=False, default_flow_style=False)
+    lines = head.splitlines()
     pose_head = "- header:\n" + "".join("  " + line + "\n" for line in lines[1:]) + "  pose:\n    position:\n"
     parts = [head, "poses:\n"] if doc["poses"] else [head, "poses: []\n"]
     for pose in doc["poses"]:
@@ -199,6 +212,20 @@ def nav_msgs_yaml(doc: Mapping[str, Any]) -> str:
                      f"      y: {_yaml_float(o['y'])}\n      z: {_yaml_float(o['z'])}\n"
                      f"      w: {_yaml_float(o['w'])}\n")
     return "".join(parts)
+
+
+def _header_yaml(header: Any) -> str | None:
+    """PyYAML's block text of ``{"header": header}`` for a std_msgs/Header dict with int
+    stamps and a plain frame id (:data:`_PLAIN_FRAME`), or None for any other header."""
+    if not isinstance(header, dict) or list(header) != ["stamp", "frame_id"]:
+        return None
+    stamp, frame = header["stamp"], header["frame_id"]
+    if (not isinstance(stamp, dict) or list(stamp) != ["sec", "nanosec"]
+            or any(type(stamp[k]) is not int for k in stamp)):
+        return None
+    if not isinstance(frame, str) or not _PLAIN_FRAME.fullmatch(frame) or frame.lower() in _YAML_WORDS:
+        return None
+    return f"header:\n  stamp:\n    sec: {stamp['sec']}\n    nanosec: {stamp['nanosec']}\n  frame_id: {frame}\n"
 
 
 def _yaml_float(value: float) -> str:
@@ -307,10 +334,37 @@ def cost_to_mask_values(cost: Any, occupancy: Any | None = None) -> np.ndarray:
     True = obstacle) cells. Raises CostMapError / MapError for bad inputs.
     """
     c = check_cost_map(cost)
-    v = np.minimum(np.floor(c.astype(np.float64) * 100.0 + 0.5), MASK_MAX_FREE).astype(np.uint8)
-    if occupancy is not None:
-        v[_check_occupancy(occupancy, c.shape)] = 100
-    return v
+    occ = None if occupancy is None else _check_occupancy(occupancy, c.shape)
+    return _cost_blocks(c, occ, grey=False)
+
+
+def _cost_blocks(cost: np.ndarray, occupancy: np.ndarray | None, *, grey: bool) -> np.ndarray:
+    """uint8 (H, W): the mask values of a checked float32 cost map (``grey`` False), or
+    their PGM grey levels (``grey`` True), obstacle cells of the bool ``occupancy`` (or
+    none) at value 100 / grey 0. The float64 formulas of :func:`cost_to_mask_values` and
+    :func:`mask_values_to_pixels`, evaluated in place on blocks of
+    :data:`MASK_BLOCK_CELLS` cells: the same bytes as on the whole array at once."""
+    h, w = cost.shape
+    out = np.empty((h, w), dtype=np.uint8)
+    rows = max(1, MASK_BLOCK_CELLS // max(w, 1))
+    buf = np.empty((min(rows, h), w), dtype=np.float64)
+    for r0 in range(0, h, rows):
+        c = cost[r0:r0 + rows]
+        b = buf[:len(c)]
+        np.multiply(c, 100.0, out=b, dtype=np.float64)  # float64 arithmetic, as c.astype(np.float64) * 100
+        b += 0.5
+        np.floor(b, out=b)
+        np.minimum(b, MASK_MAX_FREE, out=b)
+        if grey:  # floor(2.55 (100 - v) + 0.5)
+            np.subtract(100.0, b, out=b)
+            b *= 2.55
+            b += 0.5
+            np.floor(b, out=b)
+        block = out[r0:r0 + rows]
+        block[...] = b
+        if occupancy is not None:
+            np.putmask(block, occupancy[r0:r0 + rows], 0 if grey else 100)
+    return out
 
 
 def mask_values_to_pixels(values: Any) -> np.ndarray:
@@ -320,7 +374,7 @@ def mask_values_to_pixels(values: Any) -> np.ndarray:
         raise MapError(f"mask values must be a non-empty integer (H, W) array, got {v.dtype} {v.shape}")
     if v.min() < 0 or v.max() > 100:
         raise MapError(f"mask values must lie in 0..100, found range [{int(v.min())}, {int(v.max())}]")
-    return np.floor(2.55 * (100.0 - v.astype(np.float64)) + 0.5).astype(np.uint8)
+    return _MASK_GREY[v]
 
 
 def cost_to_nav2_mask(cost: Any, occupancy: Any | None = None) -> np.ndarray:
@@ -334,7 +388,9 @@ def cost_to_nav2_mask(cost: Any, occupancy: Any | None = None) -> np.ndarray:
         Grey levels 0..255 that nav2_map_server turns into the OccupancyGrid values of
         :func:`cost_to_mask_values` when read with the thresholds of :func:`write_nav2_mask`.
     """
-    return mask_values_to_pixels(cost_to_mask_values(cost, occupancy))
+    c = check_cost_map(cost)
+    occ = None if occupancy is None else _check_occupancy(occupancy, c.shape)
+    return _cost_blocks(c, occ, grey=True)
 
 
 def nav2_costs(values: Any, consumer: str = "filter", *, lethal_cost_threshold: int = 100) -> np.ndarray:
@@ -370,9 +426,18 @@ def _write_mask(out: Path, pixels: np.ndarray, grid: Grid) -> Path:
     image path."""
     image_path = out.with_suffix(".pgm")
     out.parent.mkdir(parents=True, exist_ok=True)
-    Image.fromarray(pixels).save(image_path, format="PPM")
+    write_pgm(image_path, pixels)
+    out.write_text(mask_yaml(image_path.name, grid), encoding="utf-8")
+    return image_path
+
+
+def mask_yaml(image: str, grid: Grid) -> str:
+    """The map_server YAML of a mask image named ``image`` on ``grid``: byte for byte what
+    ``yaml.safe_dump(meta, sort_keys=False, default_flow_style=None)`` writes for it
+    (tested), from a template when the name is plain and no line is longer than PyYAML's
+    width, else by PyYAML."""
     meta = {
-        "image": image_path.name,
+        "image": image,
         "mode": "scale",
         "resolution": float(grid.resolution),
         "origin": [float(v) for v in grid.origin],
@@ -380,8 +445,16 @@ def _write_mask(out: Path, pixels: np.ndarray, grid: Grid) -> Path:
         "occupied_thresh": MASK_OCCUPIED_THRESH,
         "free_thresh": MASK_FREE_THRESH,
     }
-    out.write_text(yaml.safe_dump(meta, sort_keys=False, default_flow_style=None), encoding="utf-8")
-    return image_path
+    if _PLAIN_FILE.fullmatch(image):
+        origin = ", ".join(_yaml_float(v) for v in meta["origin"])
+        text = (f"image: {image}\nmode: scale\nresolution: {_yaml_float(meta['resolution'])}\n"
+                f"origin: [{origin}]\nnegate: 0\noccupied_thresh: {_yaml_float(MASK_OCCUPIED_THRESH)}\n"
+                f"free_thresh: {_yaml_float(MASK_FREE_THRESH)}\n")
+        if max(len(line) for line in text.splitlines()) <= _YAML_WIDTH:
+            return text
+    import yaml
+
+    return yaml.safe_dump(meta, sort_keys=False, default_flow_style=None)
 
 
 def write_nav2_mask(cost: Any, grid: Grid, yaml_path: PathLike) -> Path:
@@ -408,7 +481,7 @@ def write_nav2_mask(cost: Any, grid: Grid, yaml_path: PathLike) -> Path:
     out = Path(yaml_path)
     if out.suffix.lower() not in (".yaml", ".yml"):
         raise ParameterError(f"yaml_path must end in .yaml or .yml, got {out}")
-    image_path = _write_mask(out, cost_to_nav2_mask(c, grid.occupancy), grid)
+    image_path = _write_mask(out, _cost_blocks(c, grid.occupancy, grey=True), grid)
     logger.info("wrote Nav2 cost mask %s + %s (%dx%d)", out, image_path.name, grid.width, grid.height)
     return out
 
@@ -569,6 +642,8 @@ def write_keepout_mask(yaml_path: PathLike, grid: Grid, regions: Any,
                            table[number])
     image_path = _write_mask(out, mask_values_to_pixels(values), grid)
     names_path = out.with_name(out.stem + NAMES_SUFFIX)
+    import yaml
+
     names_path.write_text(yaml.safe_dump({"names": table}, sort_keys=False, allow_unicode=True), encoding="utf-8")
     logger.info("wrote Nav2 keepout mask %s + %s (%d zone(s): %s)", out, image_path.name, count,
                 ", ".join(table.values()))

@@ -48,20 +48,22 @@ import os
 import re
 import reprlib
 import struct
+import sys
 import tokenize
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Sequence
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
-import yaml
-from PIL import Image, UnidentifiedImageError
 
 from igprm.arraycheck import check_plain_array
 from igprm.costmap import check_cost_map
 from igprm.errors import CostMapError, IgprmError, MapError, ParameterError
 from igprm.grid import Grid
 from igprm.maplimits import MAX_MAP_PIXELS_ENV, check_map_size, max_map_pixels
+
+if TYPE_CHECKING:
+    from PIL import Image
 
 logger = logging.getLogger(__name__)
 
@@ -92,18 +94,42 @@ _DECIMAL = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")
 _YAML_TRUE = frozenset(v for w in ("y", "yes", "true", "on") for v in (w, w.capitalize(), w.upper()))
 _YAML_FALSE = frozenset(v for w in ("n", "no", "false", "off") for v in (w, w.capitalize(), w.upper()))
 _MAPS_DIR = Path(__file__).resolve().parent / "data" / "maps"
-#: libyaml's parser when PyYAML was built with it (fast, refuses nesting past 1,000 levels).
-_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 #: Bounded reprs of YAML values for messages.
 _REPR = reprlib.Repr()
 _REPR.maxlevel, _REPR.maxlist, _REPR.maxdict, _REPR.maxstring, _REPR.maxother = 2, 4, 4, 40, 40
 
 
+#: Suffixes Pillow opens that are known without asking it (asking loads every Pillow
+#: plugin): map_saver's PGM and PNG (tests/test_fast_map_io.py checks them against Pillow).
+COMMON_IMAGE_SUFFIXES = frozenset({".pgm", ".pbm", ".ppm", ".pnm", ".png"})
+#: Pillow's default decompression-bomb limit (``Image.MAX_IMAGE_PIXELS``), for images read
+#: without Pillow: larger ones go through Pillow, which warns or refuses.
+PILLOW_MAX_IMAGE_PIXELS = int(1024 * 1024 * 1024 // 4 // 3)
+#: Bytes of a PGM file in which :func:`read_pgm` looks for the whole header.
+PGM_HEADER_BYTES = 4096
+_PGM_WHITESPACE = b" \t\n\x0b\x0c\r"
+
+
+def _pil_image() -> Any:
+    """Pillow's ``Image`` module, imported on first use: an 8-bit binary PGM (what
+    map_saver writes) is read and written without Pillow."""
+    from PIL import Image
+
+    return Image
+
+
 @functools.cache
 def image_suffixes() -> frozenset[str]:
     """Lower-case file suffixes Pillow can open (write-only formats left out)."""
-    exts = Image.registered_extensions()  # loads every Pillow plugin once: done lazily
-    return frozenset(ext for ext, fmt in exts.items() if fmt in Image.OPEN)
+    pil = _pil_image()
+    exts = pil.registered_extensions()  # loads every Pillow plugin once: done lazily
+    return frozenset(ext for ext, fmt in exts.items() if fmt in pil.OPEN)
+
+
+def is_image_suffix(suffix: str) -> bool:
+    """Whether Pillow opens files with this lower-case suffix (:func:`image_suffixes`),
+    answered without loading Pillow's plugins for :data:`COMMON_IMAGE_SUFFIXES`."""
+    return suffix in COMMON_IMAGE_SUFFIXES or suffix in image_suffixes()
 
 
 @dataclass(frozen=True)
@@ -196,9 +222,12 @@ def safe_load_yaml(text: str) -> Any:
         yaml.YAMLError: malformed YAML, also for nesting too deep for either parser, and
             alias bombs.
     """
+    import yaml
+
     limit = len(text) + YAML_ALIAS_ALLOWANCE
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml's parser when PyYAML has it
     try:
-        doc = yaml.load(text, Loader=_YAML_LOADER)  # noqa: S506 (a safe loader)
+        doc = yaml.load(text, Loader=loader)  # noqa: S506 (a safe loader)
         values = _expanded_values(doc, limit) if "*" in text else 0  # no alias without a '*'
     except RecursionError:
         raise yaml.YAMLError("nested too deeply") from None
@@ -327,22 +356,25 @@ def read_document(path: Path, kind: str, error: type[Exception] = MapError, what
     label = label or ("JSON" if kind == "json" else "YAML")
     try:
         text = path.read_text(encoding="utf-8")
-        if kind == "json":
-            import json
-
-            try:
-                return json.loads(text)
-            except RecursionError:
-                raise error(f"{path}: malformed {label}: nested too deeply") from None
-            except json.JSONDecodeError as exc:
-                raise error(f"{path}: malformed {label}: {_first_line(exc)}") from None
-        return safe_load_yaml(text)
     except UnicodeDecodeError as exc:
         raise error(f"{path}: not a text {label} file ({exc.reason})") from None
-    except yaml.YAMLError as exc:
-        raise error(f"{path}: malformed {label}: {_first_line(exc)}") from None
     except OSError as exc:
         raise error(f"{path}: cannot read {what}: {exc.strerror or exc}") from None
+    if kind == "json":
+        import json
+
+        try:
+            return json.loads(text)
+        except RecursionError:
+            raise error(f"{path}: malformed {label}: nested too deeply") from None
+        except json.JSONDecodeError as exc:
+            raise error(f"{path}: malformed {label}: {_first_line(exc)}") from None
+    import yaml
+
+    try:
+        return safe_load_yaml(text)
+    except yaml.YAMLError as exc:
+        raise error(f"{path}: malformed {label}: {_first_line(exc)}") from None
 
 
 def _first_line(exc: Exception) -> str:
@@ -400,11 +432,12 @@ def open_image(path: Path, what: str, error: type[IgprmError] = MapError,
     Pillow's decompression-bomb guard and every header error surface as ``error``.
     The caller closes the image (use it in a ``with`` block)."""
     _check_file(path, what, error)
+    pil = _pil_image()
     try:
-        im = Image.open(path)
-    except Image.DecompressionBombError as exc:
+        im = pil.open(path)
+    except pil.DecompressionBombError as exc:
         raise error(f"{path}: image too large for Pillow's safety limit: {exc}") from exc
-    except UnidentifiedImageError as exc:
+    except pil.UnidentifiedImageError as exc:
         raise error(f"{path}: not an image file Pillow can read") from exc
     except DECODE_ERRORS as exc:
         raise error(f"{path}: cannot read image header: {_reason(exc)}") from exc
@@ -424,8 +457,78 @@ def _reason(exc: BaseException) -> str:
     return text if len(text) <= 160 else text[:157] + "..."
 
 
+def pgm_layout(head: bytes) -> tuple[int, int, int] | None:
+    """(width, height, data offset) of an 8-bit binary PGM (magic ``P5``, maxval 255) from
+    the first bytes of its file, parsed as Pillow's PPM plugin parses a header (tokens
+    separated by whitespace, ``#`` comments up to the end of their line between them, one
+    whitespace byte after the maxval); None for any other file, another maxval, an empty
+    image, or a header this parser does not take (a comment inside a token, a token over
+    10 bytes, a header longer than ``head``): Pillow reads those."""
+    if head[:2] != b"P5" or head[2:3] == b"" or head[2:3] not in _PGM_WHITESPACE:
+        return None
+    pos, tokens = 3, []
+    while len(tokens) < 3:
+        while pos < len(head) and (head[pos:pos + 1] in _PGM_WHITESPACE or head[pos:pos + 1] == b"#"):
+            if head[pos:pos + 1] == b"#":
+                ends = [i for i in (head.find(b"\n", pos), head.find(b"\r", pos)) if i >= 0]
+                if not ends:
+                    return None
+                pos = min(ends)
+            pos += 1
+        start = pos
+        while pos < len(head) and 48 <= head[pos] <= 57:  # ASCII digits
+            pos += 1
+        if pos == start or pos - start > 10 or pos >= len(head) or head[pos:pos + 1] not in _PGM_WHITESPACE:
+            return None
+        tokens.append(int(head[start:pos]))
+        pos += 1  # the whitespace byte that ends the token
+    width, height, maxval = tokens
+    if maxval != 255 or width < 1 or height < 1:
+        return None
+    return width, height, pos
+
+
+def read_pgm(path: Path, max_pixels: int | None = None, error: type[IgprmError] = MapError) -> np.ndarray | None:
+    """The uint8 (H, W) pixels of an 8-bit binary PGM file (:func:`pgm_layout`) read
+    straight into an array, the size checked from the header first (``error`` above
+    ``max_pixels``, None: :func:`igprm.maplimits.max_map_pixels`); the same array Pillow
+    decodes, without importing it (tests/test_fast_map_io.py compares the two). None for any
+    other file, a truncated one, or one above Pillow's decompression-bomb limit: the caller
+    reads those with Pillow, which gives its messages."""
+    try:
+        with open(path, "rb") as fh:
+            layout = pgm_layout(fh.read(PGM_HEADER_BYTES))
+            if layout is None:
+                return None
+            width, height, offset = layout
+            pil = sys.modules.get("PIL.Image")
+            bomb = pil.MAX_IMAGE_PIXELS if pil is not None else PILLOW_MAX_IMAGE_PIXELS
+            if bomb is not None and width * height > bomb:
+                return None
+            check_map_size((height, width), str(path), error, max_pixels)
+            flat = np.empty(width * height, dtype=np.uint8)
+            fh.seek(offset)
+            if fh.readinto(flat) != flat.size:
+                return None
+    except OSError:
+        return None
+    return flat.reshape(height, width)
+
+
+def write_pgm(path: Path, grey: np.ndarray) -> None:
+    """Write uint8 (H, W) grey levels as a binary PGM: the bytes Pillow's PPM writer gives
+    for a mode-L image (``P5``, width, height, 255, the rows), without importing it."""
+    arr = np.ascontiguousarray(grey)
+    if arr.dtype != np.uint8 or arr.ndim != 2:
+        raise MapError(f"a PGM needs uint8 (H, W) grey levels, got {arr.dtype} {arr.shape}")
+    with open(path, "wb") as fh:
+        fh.write(b"P5\n%d %d\n255\n" % (arr.shape[1], arr.shape[0]))
+        fh.write(arr.data)
+
+
 def read_image_pixels(path: PathLike, *, max_pixels: int | None = None) -> np.ndarray:
-    """Read an image file with Pillow (first frame).
+    """Read an image file with Pillow (first frame); an 8-bit binary PGM with
+    :func:`read_pgm` (the same pixels, faster, Pillow not imported).
 
     The size is checked from the header before decoding: an image declaring more than
     ``max_pixels`` (None: :func:`igprm.maplimits.max_map_pixels`, 25,000,000 unless
@@ -440,13 +543,18 @@ def read_image_pixels(path: PathLike, *, max_pixels: int | None = None) -> np.nd
         MapError: missing file, a file Pillow cannot decode, or one above the size limit.
     """
     where = Path(path)
+    _check_file(where, "image file")
+    arr = read_pgm(where, max_pixels)
+    if arr is not None:
+        return arr
+    pil = _pil_image()
     with open_image(where, "image file", MapError, max_pixels) as im:
         try:
             im.load()
             arr = _pil_to_array(im, where)
         except MapError:
             raise
-        except Image.DecompressionBombError as exc:
+        except pil.DecompressionBombError as exc:
             raise MapError(f"{where}: image too large for Pillow's safety limit: {exc}") from exc
         except DECODE_ERRORS as exc:
             raise MapError(f"{where}: cannot decode image: {_reason(exc)}") from exc
@@ -471,6 +579,61 @@ def _values_from_mean(mean: np.ndarray, maxval: float, mode: str, negate: bool,
         ratio = (occ[between] - free_thresh) / (occupied_thresh - free_thresh)
         out[between] = np.rint(ratio * 100.0).astype(np.int8)
     return out
+
+
+def _grey_table(mode: str, negate: bool, occupied_thresh: float, free_thresh: float) -> np.ndarray:
+    """int8 (256,): the cell value of each 8-bit grey level, :func:`map_server_values`'
+    table over channel sums taken at every third sum (grey x stands for R = G = B = x)."""
+    return _values_from_mean(np.arange(255 * 3 + 1, dtype=np.float64) / 3, 255.0, mode, negate,
+                             occupied_thresh, free_thresh)[::3]
+
+
+def _class_mask(grey: np.ndarray, member: np.ndarray) -> np.ndarray:
+    """bool (H, W): ``member[grey]`` for uint8 ``grey`` and a bool (256,) table; a
+    comparison of the grey levels where the members form one run of levels (as every
+    class does in trinary mode), which is faster than a table look-up and needs no index
+    array (numpy's look-up makes an 8-byte index per cell)."""
+    levels = np.flatnonzero(member)
+    if len(levels) == 0:
+        return np.zeros(grey.shape, dtype=bool)
+    lo, hi = int(levels[0]), int(levels[-1])
+    if hi - lo + 1 != len(levels):
+        return member[grey]
+    if lo == 0 and hi == 255:
+        return np.ones(grey.shape, dtype=bool)
+    if lo == 0:
+        return grey <= hi
+    if hi == 255:
+        return grey >= lo
+    out = grey >= lo
+    out &= grey <= hi
+    return out
+
+
+def _grid_from_pixels(pixels: np.ndarray, meta: MapMetadata, unknown_is_obstacle: bool) -> Grid:
+    """``grid_from_values(map_server_values(pixels, ...))`` for a map's pixels and
+    metadata; for 8-bit grey images the cell classes come straight from the grey levels
+    (:func:`_class_mask` over :func:`_grey_table`), without the values array (the same
+    Grid: tests/test_fast_map_io.py compares the two)."""
+    if pixels.dtype != np.uint8 or pixels.ndim != 2:
+        values = map_server_values(pixels, mode=meta.mode, negate=meta.negate,
+                                   occupied_thresh=meta.occupied_thresh, free_thresh=meta.free_thresh)
+        return grid_from_values(values, resolution=meta.resolution, origin=meta.origin,
+                                unknown_is_obstacle=unknown_is_obstacle)
+    mode = check_mode(meta.mode)
+    _check_thresholds(float(meta.occupied_thresh), float(meta.free_thresh), mode, Path("<arguments>"))
+    table = _grey_table(mode, bool(meta.negate), float(meta.occupied_thresh), float(meta.free_thresh))
+    unknown_levels = table == UNKNOWN
+    occupancy = _class_mask(pixels, (table == OCCUPIED) | (unknown_levels & unknown_is_obstacle))
+    layers: dict[str, np.ndarray] = {}
+    unknown = _class_mask(pixels, unknown_levels) if unknown_levels.any() else None
+    if unknown is not None and unknown.any():
+        layers["unknown"] = unknown.astype(np.float32)
+    between = (table > FREE) & (table < OCCUPIED)
+    if between.any() and _class_mask(pixels, between).any():
+        values = table[pixels]
+        layers["occupancy_prob"] = np.where(values == UNKNOWN, 0, values).astype(np.float32) / 100.0
+    return Grid(occupancy, meta.resolution, tuple(meta.origin), layers)  # type: ignore[arg-type]
 
 
 def map_server_values(pixels: np.ndarray, *, mode: str = "trinary", negate: bool = False,
@@ -510,12 +673,13 @@ def map_server_values(pixels: np.ndarray, *, mode: str = "trinary", negate: bool
 
     # Channel sum over R, G, B (a grey value stands for three equal channels), plus alpha
     # in trinary mode; the mean is sum / count, as both implementations compute it.
+    count = 4 if mode == "trinary" and alpha is not None else 3
+    if arr.dtype == np.uint8 and colour.ndim == 2 and alpha is None:
+        return _grey_table(*args[1:])[colour]
     wide = np.uint32 if arr.dtype == np.uint16 else np.uint16
     total = colour.astype(wide) * 3 if colour.ndim == 2 else colour.sum(axis=2, dtype=wide)
-    count = 3
-    if mode == "trinary" and alpha is not None:
+    if count == 4:
         total += alpha
-        count = 4
     if arr.dtype == np.uint8:  # look-up table over every possible sum: fast for big maps
         lut = _values_from_mean(np.arange(255 * count + 1, dtype=np.float64) / count, *args)
         values = lut[total]
@@ -537,17 +701,22 @@ def read_map_values(path: PathLike, *, strict: bool = True) -> tuple[np.ndarray,
         (values, metadata): int8 (H, W) in image row order (-1 unknown, 0..100), and the
         metadata used.
     """
-    where = Path(path)
+    pixels, meta = _read_map_pixels(Path(path), strict)
+    values = map_server_values(pixels, mode=meta.mode, negate=meta.negate,
+                               occupied_thresh=meta.occupied_thresh, free_thresh=meta.free_thresh)
+    return values, meta
+
+
+def _read_map_pixels(where: Path, strict: bool) -> tuple[np.ndarray, MapMetadata]:
+    """The image pixels (:func:`read_image_pixels`) and metadata of a map YAML or a bare
+    occupancy image (map_server's defaults, see :func:`read_map_values`)."""
     if where.suffix.lower() in YAML_SUFFIXES:
         meta = read_map_yaml(where, strict=strict)
         if not os.path.exists(meta.image):  # False for names too long, unlike Path.exists
             raise MapError(f"{where}: image file {meta.image} named by 'image' not found")
     else:
         meta = MapMetadata(where)
-    pixels = read_image_pixels(meta.image)
-    values = map_server_values(pixels, mode=meta.mode, negate=meta.negate,
-                               occupied_thresh=meta.occupied_thresh, free_thresh=meta.free_thresh)
-    return values, meta
+    return read_image_pixels(meta.image), meta
 
 
 def grid_from_values(values: np.ndarray, *, resolution: float = 1.0,
@@ -562,17 +731,18 @@ def grid_from_values(values: np.ndarray, *, resolution: float = 1.0,
     v = np.asarray(values)
     if v.ndim != 2 or not np.issubdtype(v.dtype, np.integer):
         raise MapError(f"map values must be an integer (H, W) array, got {v.dtype} {v.shape}")
-    bad = (v < UNKNOWN) | (v > OCCUPIED)
-    if bad.any():
+    if v.size and (v.min() < UNKNOWN or v.max() > OCCUPIED):
+        bad = (v < UNKNOWN) | (v > OCCUPIED)
         raise MapError(f"map values must lie in -1..100, found {int(v[bad][0])}")
     unknown = v == UNKNOWN
     occupancy = v == OCCUPIED
-    if unknown_is_obstacle:
-        occupancy |= unknown
+    n_unknown, n_occupied = np.count_nonzero(unknown), np.count_nonzero(occupancy)
     layers: dict[str, np.ndarray] = {}
-    if unknown.any():
+    if n_unknown:
+        if unknown_is_obstacle:
+            occupancy |= unknown
         layers["unknown"] = unknown.astype(np.float32)
-    if ((v > FREE) & (v < OCCUPIED)).any():
+    if n_unknown + n_occupied + np.count_nonzero(v == FREE) < v.size:  # a value strictly between 0 and 100
         layers["occupancy_prob"] = np.where(unknown, 0, v).astype(np.float32) / 100.0
     return Grid(occupancy, resolution, tuple(origin), layers)  # type: ignore[arg-type]
 
@@ -664,15 +834,15 @@ def load_map(path: PathLike, *, unknown_is_obstacle: bool = True, strict: bool =
     suffix = where.suffix.lower()
     if suffix == ".npy":
         grid = _load_npy(where)
-    elif suffix in YAML_SUFFIXES or suffix in image_suffixes():
-        values, meta = read_map_values(where, strict=strict)
-        grid = grid_from_values(values, resolution=meta.resolution, origin=meta.origin,
-                                unknown_is_obstacle=unknown_is_obstacle)
+    elif suffix in YAML_SUFFIXES or is_image_suffix(suffix):
+        pixels, meta = _read_map_pixels(where, strict)
+        grid = _grid_from_pixels(pixels, meta, unknown_is_obstacle)
     else:
         raise MapError(f"{where}: unknown map file type {where.suffix!r}; expected a map_server "
                        ".yaml, an occupancy image (.pgm, .png, ...) or a .npy array")
-    logger.info("read map %s: %dx%d px at %g m/px, %.1f%% free", where, grid.width, grid.height,
-                grid.resolution, 100.0 * float(grid.free.mean()))
+    if logger.isEnabledFor(logging.INFO):  # the free share is a pass over the map
+        logger.info("read map %s: %dx%d px at %g m/px, %.1f%% free", where, grid.width, grid.height,
+                    grid.resolution, 100.0 * float(grid.free.mean()))
     return grid
 
 
@@ -773,8 +943,10 @@ def save_map(grid: Grid, yaml_path: PathLike, *, image_format: str | None = None
     out.parent.mkdir(parents=True, exist_ok=True)
     if pgm_ascii:
         _write_pgm_ascii(image_path, pixels)
+    elif fmt == "pgm":
+        write_pgm(image_path, pixels)
     else:
-        Image.fromarray(pixels).save(image_path, format="PPM" if fmt == "pgm" else "PNG")
+        _pil_image().fromarray(pixels).save(image_path, format="PNG")
     meta = {
         "image": image_path.name,
         "mode": mode,
@@ -784,6 +956,8 @@ def save_map(grid: Grid, yaml_path: PathLike, *, image_format: str | None = None
         "occupied_thresh": DEFAULT_OCCUPIED_THRESH,
         "free_thresh": DEFAULT_FREE_THRESH,
     }
+    import yaml
+
     out.write_text(yaml.safe_dump(meta, sort_keys=False, default_flow_style=None), encoding="utf-8")
     logger.info("wrote map %s + %s (%s)", out, image_path.name, mode)
     return out
@@ -805,15 +979,19 @@ def read_unit_file(path: PathLike, what: str, error: type[IgprmError] = MapError
     suffix = where.suffix.lower()
     if suffix == ".npy":
         return read_npy(where, f".npy {what}", error).astype(np.float32, copy=False)
-    if suffix not in image_suffixes():
+    if not is_image_suffix(suffix):
         raise error(f"{where}: unknown {what} type {where.suffix!r}; expected .npy "
                     "or a greyscale image (.png, .pgm, ...)")
+    grey = read_pgm(where, None, error)
+    if grey is not None:  # Pillow's mode L
+        return grey.astype(np.float32) / 255.0
+    pil = _pil_image()
     with open_image(where, what, error) as im:
         try:
             im.load()
             imode = im.mode
             raw = np.asarray(im)
-        except Image.DecompressionBombError as exc:
+        except pil.DecompressionBombError as exc:
             raise error(f"{where}: image too large for Pillow's safety limit: {exc}") from exc
         except DECODE_ERRORS as exc:
             raise error(f"{where}: cannot read {what} image: {_reason(exc)}") from exc

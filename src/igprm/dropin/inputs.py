@@ -16,13 +16,11 @@ import numpy as np
 from igprm.errors import MapError, ParameterError, PointError
 from igprm.grid import Grid
 from igprm.maplimits import MAX_MAP_PIXELS_ENV, check_map_size, max_map_pixels  # noqa: F401 (re-exported)
-from igprm.planning.collision import check_point, nearest_free_point
 
 def _header_shape(path: Path, strict: bool = True) -> tuple[int, int] | None:
-    """(H, W) of a map file read from its header only (None when it cannot be told)."""
-    from PIL import Image
-
-    from igprm.mapio import YAML_SUFFIXES, read_map_yaml
+    """(H, W) of a map file read from its header only (None when it cannot be told); an
+    8-bit binary PGM's without Pillow."""
+    from igprm.mapio import PGM_HEADER_BYTES, YAML_SUFFIXES, pgm_layout, read_map_yaml
 
     suffix = path.suffix.lower()
     try:
@@ -30,6 +28,12 @@ def _header_shape(path: Path, strict: bool = True) -> tuple[int, int] | None:
             arr = np.load(path, mmap_mode="r", allow_pickle=False)
             return (int(arr.shape[0]), int(arr.shape[1])) if arr.ndim == 2 else None
         image = read_map_yaml(path, strict=strict).image if suffix in YAML_SUFFIXES else path
+        with open(image, "rb") as fh:
+            layout = pgm_layout(fh.read(PGM_HEADER_BYTES))
+        if layout is not None:
+            return layout[1], layout[0]
+        from PIL import Image
+
         with Image.open(image) as im:
             return int(im.size[1]), int(im.size[0])
     except MapError:
@@ -86,6 +90,8 @@ def map_point(grid: Grid, point: Any, name: str = "point", *, pixels: bool = Fal
         raise PointError(f"{name} must be two numbers (x, y), got {point!r}") from None
     if pt.shape != (2,) or not np.all(np.isfinite(pt)):
         raise PointError(f"{name} must be two finite numbers (x, y), got {point!r}")
+    from igprm.planning.collision import check_point, nearest_free_point
+
     if pixels:
         return check_point(grid.occupancy, pt, name)
     px = grid.world_to_pixel(pt)
