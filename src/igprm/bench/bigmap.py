@@ -24,8 +24,14 @@ torch's allocations) and its cold start are its own:
   region) with path refinement off, ``query_refined_ms`` the same with it on
   (:mod:`igprm.planning.smoothing`), ``query_ms_max`` and ``query_refined_ms_max`` the
   slowest pair of each, ``load_average`` (1, 5, 15 min) before and after, and ``sentence_ms`` the median time to prepare the same
-  loaded map for a new sentence (:data:`REPLAN_SENTENCES`, each once: reading, relevance,
-  resampling, cost prediction, roadmap), with the median of each stage.
+  loaded map for a new sentence (:data:`REPLAN_SENTENCES`, each once, each with a reading
+  none of the others and not the plan's has, so that each needs its own prediction:
+  reading, gate, resampling, cost prediction, roadmap), with the median of each stage;
+  ``reworded_ms`` the same for the same readings in other words
+  (:data:`REWORDED_SENTENCES`: the kept prediction is re-used, :mod:`igprm.costs.memo`, the
+  roadmap is built again), and ``dijkstra_ms`` the median time of one single-source scipy
+  Dijkstra over the original map's free cells (8-connected, graph built beforehand), the
+  issue's yardstick for a new sentence, timed in the same process.
 * ``torch_imported``: whether the measured process imported torch at all (it does not when
   the model's ONNX export beside its checkpoint is fresh, see :mod:`igprm.model.export`).
 
@@ -61,10 +67,16 @@ MAP_NAME = "willow-full-0.05"
 START, GOAL = (12.0, 40.0), (50.0, 8.0)
 INSTRUCTION = "keep a safe distance from the walls and avoid the steps"
 DEFAULT_SCALES = (0.5, 1.0, 2.0, 3.0, 4.0)
-#: New sentences the replanning measurement prepares the loaded map for, one after another.
-REPLAN_SENTENCES = ("keep the wheelchair away from every step", "walk quickly to the goal, I have legs",
-                    "move the wheeled robot carefully", "rush there, the legged robot can climb",
-                    "carefully take the wheelchair around the stairs", "hurry, the robot walks on legs")
+#: New sentences the replanning measurement prepares the loaded map for, one after another:
+#: six readings (wide, narrow, rapid, careful+wheeled, rapid+legged, wide+rapid+wheeled),
+#: none of them the plan's (wide+careful), so each needs a prediction of its own.
+REPLAN_SENTENCES = ("stick to the wide corridors", "go through the narrowest passages", "hurry up",
+                    "the wheelchair robot should move with care", "the robot has legs, run",
+                    "speed the wheelchair along the broad halls")
+#: The same six readings in other words (their predictions are kept; roadmaps are rebuilt).
+REWORDED_SENTENCES = ("use the widest hallways", "keep to tight gaps", "as quickly as possible please",
+                      "gently, it is a wheelchair", "legged robot, be quick",
+                      "quick, wheelchair, wide corridors only")
 #: Default number of new start/goal pairs of the replanning measurement.
 DEFAULT_QUERIES = 20
 #: Measured fresh ``igprm plan`` processes (after one warm-up); their median is reported.
@@ -158,13 +170,21 @@ def replanning(spec: dict[str, Any], prepared: Any) -> dict[str, Any]:
     load_queries = [round(v, 2) for v in os.getloadavg()]
     loaded, kind, label = load_planning_map(spec["map"])
     options = PlanOptions.make(force=True)
-    sentence_ms, stages = [], {}
-    for text in REPLAN_SENTENCES:
-        t = time.perf_counter()
-        new = prepare(loaded, kind, label, text, model=spec["model"], cost=None, options=options)
-        sentence_ms.append((time.perf_counter() - t) * 1e3)
-        for key, value in new.timings.items():
-            stages.setdefault(key, []).append(value)
+
+    def prepare_each(texts: Sequence[str]) -> tuple[list[float], dict[str, list[float]]]:
+        times_ms: list[float] = []
+        stages: dict[str, list[float]] = {}
+        for text in texts:
+            t = time.perf_counter()
+            new = prepare(loaded, kind, label, text, model=spec["model"], cost=None, options=options)
+            times_ms.append((time.perf_counter() - t) * 1e3)
+            for key, value in new.timings.items():
+                stages.setdefault(key, []).append(value)
+        return times_ms, stages
+
+    sentence_ms, stages = prepare_each(REPLAN_SENTENCES)
+    reworded_ms, reworded_stages = prepare_each(REWORDED_SENTENCES)
+    dijkstra = _dijkstra_ms(loaded.occupancy, pairs[0][0])
     return {"queries": len(times), "query_ms": float(np.median(times)), "query_ms_max": float(np.max(times)),
             "query_found": found / max(len(times), 1),
             "query_refined_ms": float(np.median(refined)) if refined else None,
@@ -175,7 +195,27 @@ def replanning(spec: dict[str, Any], prepared: Any) -> dict[str, Any]:
             "sentences": len(sentence_ms), "sentence_ms": float(np.median(sentence_ms)),
             "sentence_ms_runs": [round(v, 1) for v in sentence_ms],
             "sentence_stages_ms": {k: round(float(np.median(v)), 1) for k, v in stages.items()},
+            "reworded_ms": float(np.median(reworded_ms)), "reworded_ms_runs": [round(v, 1) for v in reworded_ms],
+            "reworded_stages_ms": {k: round(float(np.median(v)), 1) for k, v in reworded_stages.items()},
+            "dijkstra_ms": dijkstra,
             "nodes": prepared.roadmap.n_nodes if prepared.roadmap is not None else 0}
+
+
+def _dijkstra_ms(occupancy: np.ndarray, cell: np.ndarray, runs: int = 3) -> float:
+    """Median ms of one single-source scipy Dijkstra from ``cell`` (row, col) over the free
+    cells of ``occupancy`` (8-connected, no corner cutting; the graph built beforehand)."""
+    from scipy.sparse.csgraph import dijkstra
+
+    from igprm.planning.gridgraph import grid_graph
+
+    graph = grid_graph(~occupancy)
+    source = int(cell[0]) * occupancy.shape[1] + int(cell[1])
+    times = []
+    for _ in range(runs):
+        t = time.perf_counter()
+        dijkstra(graph, directed=False, indices=source)
+        times.append((time.perf_counter() - t) * 1e3)
+    return float(np.median(times))
 
 
 def _indoor_scale() -> float:
@@ -436,7 +476,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"replanning at scale 1 ({rp['nodes']} nodes): new start/goal {rp['query_ms']:.1f} ms median "
               f"(max {rp['query_ms_max']:.1f}, {rp['queries']} pairs, found {rp['query_found']:.2f}){refined}; "
               f"new sentence {rp['sentence_ms']:.0f} ms median over {rp['sentences']} "
-              f"(stages: {', '.join(f'{k} {v:g}' for k, v in rp['sentence_stages_ms'].items())})")
+              f"(stages: {', '.join(f'{k} {v:g}' for k, v in rp['sentence_stages_ms'].items())}); "
+              f"the same readings reworded {rp['reworded_ms']:.0f} ms; one Dijkstra over the map's free cells "
+              f"{rp['dijkstra_ms']:.0f} ms")
     if report["warm_s_area_slope"] is not None:
         print(f"warm time vs area, log-log slope: {report['warm_s_area_slope']:.2f}")
     return 0
