@@ -579,7 +579,9 @@ def test_bigmap_benchmark_prints_one_json_line(capsys):
     assert 0 < report["warm_s"] < report["e2e_s"] and report["peak_mb"] > 0
     assert report["scales"][1]["pixels"] > 3.9 * report["scales"][0]["pixels"]
     replan = report["replan"]
-    for key in ("sentence_ms", "query_ms", "query_refined_ms", "query_ms_max", "query_refined_ms_max"):
+    for key in ("sentence_ms", "reworded_ms", "dijkstra_ms", "query_ms", "query_refined_ms", "query_ms_max",
+                "query_refined_ms_max"):
         assert replan[key] > 0, key
+    assert replan["reworded_stages_ms"]["predict_ms"] < replan["sentence_stages_ms"]["predict_ms"]  # kept
     assert replan["query_ms_max"] >= replan["query_ms"] and replan["query_refined_ms_max"] >= replan["query_refined_ms"]
     assert len(replan["load_average"]["before"]) == 3
