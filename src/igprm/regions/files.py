@@ -12,15 +12,16 @@ import json
 import logging
 import os
 from pathlib import Path
-from typing import Any, Mapping
-
-import yaml
+from typing import TYPE_CHECKING, Any, Mapping
 
 from igprm.errors import ParameterError, RegionError
-from igprm.grid import Grid
-from igprm.regions.model import Regions
-from igprm.regions.raster import LABELS_SUFFIX, load_keepout_regions, load_label_regions, read_yaml
-from igprm.regions.vector import regions_from_geojson, regions_from_mapping
+
+if TYPE_CHECKING:
+    from igprm.grid import Grid
+    from igprm.regions.model import Regions
+
+# The readers (and PyYAML) are imported when a file is read: a plan without --regions
+# asks only ``as_regions(None)``.
 
 logger = logging.getLogger(__name__)
 
@@ -50,6 +51,8 @@ def as_regions(regions: Any, grid: Grid | None = None) -> Regions | None:
     """
     if regions is None:
         return None
+    from igprm.regions.model import Regions
+
     if isinstance(regions, (str, os.PathLike)):
         return load_regions(regions, grid)
     if isinstance(regions, Regions):
@@ -70,6 +73,9 @@ def load_regions(path: PathLike, grid: Grid | None = None) -> Regions:
             no regions, a label image of another size than ``grid``, or (with ``grid``) a
             region off the map.
     """
+    from igprm.regions.raster import LABELS_SUFFIX, load_keepout_regions, load_label_regions, read_yaml
+    from igprm.regions.vector import regions_from_geojson, regions_from_mapping
+
     where = Path(path)
     if not where.exists():
         raise RegionError(f"regions file not found: {where}")
@@ -112,11 +118,15 @@ def load_regions(path: PathLike, grid: Grid | None = None) -> Regions:
 def save_regions(regions: Regions, path: PathLike) -> Path:
     """Write ``regions`` as the YAML regions document (.yaml/.yml) or GeoJSON
     (.geojson/.json); raster footprints are written as their outlines. Folders are created."""
+    from igprm.regions.model import Regions
+
     if not isinstance(regions, Regions):
         raise RegionError(f"regions must be igprm Regions, got {type(regions).__name__}")
     out = Path(path)
     suffix = out.suffix.lower()
     if suffix in YAML_SUFFIXES:
+        import yaml
+
         text = yaml.safe_dump(regions.to_mapping(), sort_keys=False, default_flow_style=None, width=100)
     elif suffix in JSON_SUFFIXES:
         text = json.dumps(regions.to_geojson()) + "\n"
