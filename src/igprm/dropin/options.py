@@ -8,10 +8,8 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from igprm.errors import ParameterError
-from igprm.planning.api import PLANNERS
-from igprm.costs.conditioning import CONDITIONINGS
 from igprm.costs.tiling import DEFAULT_MARGIN, DEFAULT_TILE
+from igprm.errors import ParameterError
 
 #: Neighbours per roadmap node on real maps (docs/dropin.md measures the choice).
 DEFAULT_MAP_K = 20
@@ -68,7 +66,10 @@ class PlanOptions:
     max_speed: float | None = None
 
     def __post_init__(self) -> None:
+        # the planner table and the reader come with the checks, not with the options type
+        from igprm.costs.conditioning import CONDITIONINGS
         from igprm.costs.request import check_max_speed
+        from igprm.planning.api import PLANNERS
 
         object.__setattr__(self, "max_speed", check_max_speed(self.max_speed))
         if self.planner not in PLANNERS:
