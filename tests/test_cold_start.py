@@ -170,8 +170,9 @@ def test_the_core_dependencies_alone_plan_map_files_with_the_building_model():
 #: Modules a fresh ``igprm plan`` on a map file (building model, regions) must not import:
 #: the other sub-commands and their argument trees, the web stack, plotting, torch, tqdm's
 #: notebook flavour (asyncio) and the HTTP embedder's urllib, scipy submodules it does not use
-#: (scipy.ndimage included: planning.raster stands in for it on working-size maps).
-NOT_FOR_PLAN = ("torch", "matplotlib", "fastapi", "uvicorn", "starlette", "pydantic", "sklearn", "asyncio",
+#: (scipy.ndimage included: planning.raster stands in for it on working-size maps), and
+#: Pillow (map_saver's 8-bit PGM is read and the mask PGM written without it).
+NOT_FOR_PLAN = ("PIL", "torch", "matplotlib", "fastapi", "uvicorn", "starlette", "pydantic", "sklearn", "asyncio",
                 "tqdm.asyncio", "urllib.request", "http.client", "scipy.ndimage", "scipy.optimize", "scipy.stats",
                 "scipy.interpolate", "scipy.signal", "scipy.integrate", "igprm.serve", "igprm.bench",
                 "igprm.experiments", "igprm.dataset", "igprm.envs.registry", "igprm.viz",
@@ -180,23 +181,39 @@ NOT_FOR_PLAN = ("torch", "matplotlib", "fastapi", "uvicorn", "starlette", "pydan
                                                         "bench", "serve", "route", "ros")))
 
 
-def test_plan_command_imports_only_what_it_uses(tmp_path):
-    """``igprm plan`` builds only its own parser and, planning on the Willow map with its
-    regions file, loads none of :data:`NOT_FOR_PLAN` (the bundled building model, ONNX)."""
+#: What a plan without a regions file does not read either: the regions readers (a plain
+#: ``as_regions(None)``).
+NOT_WITHOUT_REGIONS = ("igprm.regions.model", "igprm.regions.raster", "igprm.regions.vector",
+                       "igprm.regions.geometry")
+
+
+def _plan_loads(tmp_path, regions: bool, names) -> dict:
     from igprm.mapio import bundled_map_path
     from igprm.regions import bundled_regions_path
 
-    regions = bundled_regions_path("willow-full-0.05")
-    if regions is None:
+    places = bundled_regions_path("willow-full-0.05")
+    if regions and places is None:
         pytest.skip("no bundled Willow regions file")
-    args = ["plan", "--map", str(bundled_map_path("willow-full-0.05")), "--regions", str(regions),
-            "--start", "12,40", "--goal", "50,8", "--instruction",
-            "keep a safe distance from the walls and avoid the steps, and stay out of the kitchen",
+    sentence = "keep a safe distance from the walls and avoid the steps"
+    args = ["plan", "--map", str(bundled_map_path("willow-full-0.05")),
+            *(["--regions", str(places)] if regions else []), "--start", "12,40", "--goal", "50,8",
+            "--instruction", sentence + (", and stay out of the kitchen" if regions else ""),
             "--out", str(tmp_path / "p.yaml"), "--nav2-mask", str(tmp_path / "m.yaml")]
     code = ("import json, sys, contextlib, io\n"
             "from igprm.cli import main\n"
             "with contextlib.redirect_stdout(io.StringIO()):\n"
             "    rc = main(sys.argv[1:])\n"
-            f"print(json.dumps({{'rc': rc, 'loaded': {_loaded(NOT_FOR_PLAN)}}}))")
-    out = _run(code, *args)
-    assert out == {"rc": 0, "loaded": []}
+            f"print(json.dumps({{'rc': rc, 'loaded': {_loaded(names)}}}))")
+    return _run(code, *args)
+
+
+def test_plan_command_imports_only_what_it_uses(tmp_path):
+    """``igprm plan`` builds only its own parser and, planning on the Willow map with its
+    regions file, loads none of :data:`NOT_FOR_PLAN` (the bundled building model, ONNX)."""
+    assert _plan_loads(tmp_path, True, NOT_FOR_PLAN) == {"rc": 0, "loaded": []}
+
+
+def test_plan_without_regions_reads_no_regions_module(tmp_path):
+    """Issue 25's fresh plan (no regions file) loads none of :data:`NOT_FOR_PLAN` and none
+    of the regions readers."""
+    assert _plan_loads(tmp_path, False, NOT_FOR_PLAN + NOT_WITHOUT_REGIONS) == {"rc": 0, "loaded": []}
