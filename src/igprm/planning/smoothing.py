@@ -58,6 +58,9 @@ _LADDER = np.array([2, 3, 4, 5, 6, 7, 8, 10, 12, 16, 20, 24, 32, 48, 64, 96, 128
 #: test: at most 1 px from a sample to the part of the segment it stands for, so within
 #: one cell of the sample's cell (the 3 x 3 cells of its cost bound).
 _SPACING = 2.0
+#: Most shortcut candidates left after the pre-filter that a pass tests exactly in one call
+#: (more: each waypoint's farthest first, then the rest; the same targets either way).
+_ONE_ROUND = 64
 #: Default clearance (px) the smoothing keeps from obstacle squares where it can.
 DEFAULT_CLEARANCE = 2.0
 #: Chaikin corner-cutting rounds of the smoothing.
@@ -66,6 +69,9 @@ ROUNDS = 2
 _PUSH_TRIES = 3
 #: Largest relative weight increase of one smoothing move.
 SMOOTH_SLACK = 0.05
+#: Maps above this many cells get no whole-map lookup tables: each query reads the cells
+#: it needs (on a 17.6 Mpx map the tables took 0.7 s per refiner and 0.3 GB).
+LAZY_TABLE_CELLS = 4_000_000
 
 
 class PathRefiner:
@@ -85,7 +91,7 @@ class PathRefiner:
         self._low: np.ndarray | None = None
         h, w = self.occupancy.shape
         self._top = np.array([w - 1e-9, h - 1e-9])               # the clip of points onto the map
-        self._occ_flat = self.occupancy.ravel().astype(np.float64)   # obstacle cells as 1.0
+        self._occ_flat = self.occupancy.ravel()                      # obstacle cells (bool weights count 1)
 
     # ------------------------------------------------------------------ segment tests
     def measure(self, p0: np.ndarray, p1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -145,15 +151,15 @@ class PathRefiner:
         count = np.ceil(length / _SPACING).astype(np.intp) + 1
         gap = length / np.maximum(count - 1, 1)
         w = self.occupancy.shape[1]
-        low = self._low_excess()
+        low = self._low_excess
         occ = self.occupancy.ravel()
         x0, y0 = p0[:, 0], p0[:, 1]
         sx, sy = d[:, 0] / np.maximum(count - 1, 1), d[:, 1] / np.maximum(count - 1, 1)
-        if low is not None:   # the two end samples stand for half a gap each
+        if self._coster is not None:   # the two end samples stand for half a gap each
             c0 = y0.astype(np.intp) * w + x0.astype(np.intp)
             last = count - 1                          # the last sample as the loop computes it
             c1 = (y0 + last * sy).astype(np.intp) * w + (x0 + last * sx).astype(np.intp)
-            bound -= 0.5 * gap * (low[c0] + low[c1])
+            bound -= 0.5 * gap * (low(c0) + low(c1))
         done = np.zeros(e, dtype=np.intp)
         block = 16
         active = np.flatnonzero(keep)
@@ -165,8 +171,8 @@ class PathRefiner:
             # Points of the segments lie on the map (it is convex): no clipping needed.
             cell = (y0[seg] + k * sy[seg]).astype(np.intp) * w + (x0[seg] + k * sx[seg]).astype(np.intp)
             hit = np.logical_or.reduceat(occ[cell], starts)
-            if low is not None:
-                bound[active] += gap[active] * np.add.reduceat(low[cell], starts)
+            if self._coster is not None:
+                bound[active] += gap[active] * np.add.reduceat(low(cell), starts)
                 hit |= bound[active] > limit[active]
             keep[active[hit]] = False
             done[active] += take
@@ -174,18 +180,30 @@ class PathRefiner:
             block *= 4
         return keep
 
-    def _low_excess(self) -> np.ndarray | None:
-        """float64 (H * W,): the lowest cost minus ``base`` over the 5 x 5 cells around each
-        cell (None without a cost map); built on first use."""
-        if self._coster is None:
-            return None
+    def _low_excess(self, cells: np.ndarray) -> np.ndarray:
+        """float64 (K,): at the flat ``cells``, the lowest cost minus ``base`` over the 3 x 3
+        cells around each (edges repeated; a cost map is needed). From a table of the whole
+        map built on first use, or, on maps above :data:`LAZY_TABLE_CELLS`, from the nine
+        cells themselves (the same values: the minimum of stored values, then the same
+        float64 arithmetic)."""
+        assert self.cost is not None and self._coster is not None
+        if self.cost.size > LAZY_TABLE_CELLS:
+            h, w = self.cost.shape
+            rows, cols = np.divmod(cells, w)
+            low = None
+            for dr in (-1, 0, 1):
+                r = np.clip(rows + dr, 0, h - 1) * w
+                for dc in (-1, 0, 1):
+                    v = self.cost.ravel()[r + np.clip(cols + dc, 0, w - 1)]
+                    low = v if low is None else np.minimum(low, v)
+            assert low is not None
+            return np.maximum(low.astype(np.float64) - self._coster.base, 0.0)
         if self._low is None:
             from igprm.planning.raster import min3
 
-            assert self.cost is not None
             low = min3(self.cost).astype(np.float64).ravel()     # exact: the minimum of stored values
             self._low = np.maximum(low - self._coster.base, 0.0)
-        return self._low
+        return self._low[cells]
 
     def cost_of(self, path: Any) -> float:
         """The path's cost: the summed weights of its segments."""
@@ -239,7 +257,10 @@ class PathRefiner:
         for round_ in range(2):
             if len(i) == 0:
                 break
-            lead = np.concatenate([[True], i[1:] != i[:-1]]) if round_ == 0 else np.ones(len(i), dtype=bool)
+            if round_ == 0 and len(i) > _ONE_ROUND:
+                lead = np.concatenate([[True], i[1:] != i[:-1]])
+            else:      # few candidates: all in one call (a call costs more than its segments)
+                lead = np.ones(len(i), dtype=bool)
             ti, tj = i[lead], j[lead]
             ok, wij, _ = self.measure(pts[ti], pts[tj])
             good = np.flatnonzero(ok & (wij <= cum[tj] - cum[ti]))
@@ -367,13 +388,24 @@ class PathRefiner:
     def _near_walls(self, points: np.ndarray, clearance: float) -> np.ndarray:
         """bool (K,): points whose cell has an obstacle cell within ``ceil(clearance) + 1``
         cells (chessboard; a candidate flag only, :meth:`_nearest_obstacle` measures
-        exactly), from a summed-area table of the occupancy built once per refiner."""
+        exactly), from a summed-area table of the occupancy built once per refiner, or, on
+        maps above :data:`LAZY_TABLE_CELLS`, from the cells of each point's window."""
+        h, w = self.occupancy.shape
+        r = int(np.ceil(clearance)) + 1
+        if self.occupancy.size > LAZY_TABLE_CELLS:
+            col = np.clip(points[:, 0].astype(np.intp), 0, w - 1)
+            row = np.clip(points[:, 1].astype(np.intp), 0, h - 1)
+            flat = self.occupancy.ravel()
+            near = np.zeros(len(points), dtype=bool)
+            for dr in range(-r, r + 1):
+                rr = np.clip(row + dr, 0, h - 1) * w
+                for dc in range(-r, r + 1):
+                    near |= flat[rr + np.clip(col + dc, 0, w - 1)]
+            return near
         if self._integral is None:
             table = np.zeros((self.occupancy.shape[0] + 1, self.occupancy.shape[1] + 1), dtype=np.int32)
             np.cumsum(np.cumsum(self.occupancy, axis=0, dtype=np.int32), axis=1, out=table[1:, 1:])
             self._integral = table
-        h, w = self.occupancy.shape
-        r = int(np.ceil(clearance)) + 1
         col = np.clip(points[:, 0].astype(np.intp), 0, w - 1)
         row = np.clip(points[:, 1].astype(np.intp), 0, h - 1)
         r0, r1 = np.maximum(row - r, 0), np.minimum(row + r + 1, h)
