@@ -237,7 +237,8 @@ class PathRefiner:
         those targets from the start. Candidates are pre-filtered (:meth:`_maybe_good`), and
         those left are tested exactly farthest first per waypoint: one round of each
         waypoint's farthest candidate, then all the remaining ones of the waypoints left
-        (the same targets as testing every candidate). ``wt``: the weights of the path's
+        (all in one call when at most :data:`_ONE_ROUND` are left; the same targets as testing
+        every candidate). ``wt``: the weights of the path's
         segments when known (from the pass before). Returns (the chain's points, the
         weights of its segments)."""
         n = len(pts)
