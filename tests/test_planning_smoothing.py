@@ -271,3 +271,41 @@ def test_tries_measured_together_equal_tries_one_by_one(case, room0, replaced, s
     one_by_one = _tries_one_by_one(refiner, base, shift, a, b, room_b, replaced)
     assert np.array_equal(together, one_by_one, equal_nan=True)
     assert room_a == room_b
+
+
+@settings(max_examples=60, deadline=None)
+@given(planned(), st.sampled_from([1.0, 2.0, 3.0]))
+def test_refinement_reading_cells_on_demand_equals_the_whole_map_tables(case, clearance):
+    """Above LAZY_TABLE_CELLS the refiner reads the cells it needs instead of building
+    whole-map tables: the same refined path."""
+    import igprm.planning.smoothing as smoothing
+
+    occ, cost, path = case
+    tables = PathRefiner(occ, cost).refine(path, smooth=True, clearance=clearance)
+    with pytest.MonkeyPatch.context() as m:
+        m.setattr(smoothing, "LAZY_TABLE_CELLS", 0)
+        refiner = PathRefiner(occ, cost)
+        lazy = refiner.refine(path, smooth=True, clearance=clearance)
+        assert refiner._low is None and refiner._integral is None
+    np.testing.assert_array_equal(lazy, tables)
+
+
+@settings(max_examples=40, deadline=None)
+@given(grid_strategy(min_size=4, max_size=20, max_density=0.3), st.integers(0, 10_000),
+       st.sampled_from([0.5, 1.0, 2.0, 3.0]))
+def test_near_wall_flags_and_cost_bounds_read_on_demand_equal_the_tables(occ, seed, clearance):
+    import igprm.planning.smoothing as smoothing
+
+    rng = np.random.default_rng(seed)
+    cost = rng.random(occ.shape).astype(np.float32)
+    h, w = occ.shape
+    points = rng.random((50, 2)) * [w, h]
+    cells = rng.integers(0, h * w, 50)
+    table = PathRefiner(occ, cost)
+    want = table._near_walls(points, clearance), table._low_excess(cells)
+    with pytest.MonkeyPatch.context() as m:
+        m.setattr(smoothing, "LAZY_TABLE_CELLS", 0)
+        lazy = PathRefiner(occ, cost)
+        got = lazy._near_walls(points, clearance), lazy._low_excess(cells)
+    np.testing.assert_array_equal(got[0], want[0])
+    np.testing.assert_array_equal(got[1], want[1])
