@@ -265,3 +265,22 @@ def test_bad_inputs_raise_clear_errors():
     occ2[5, 5] = True
     with pytest.raises(PointError, match=r"goal \(5\.5, 5\.5\) lies in obstacle cell \(row 5, col 5\).*nearest free"):
         build_roadmap(occ2, cost, nodes=20).query((1, 1), (5.5, 5.5))
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 10_000), st.booleans())
+def test_roadmap_traversed_in_small_chunks_equals_one_traversal(seed, with_cost):
+    """free_and_weights cuts its cell traversal into chunks to bound memory: same roadmap."""
+    import igprm.planning.roadmap as roadmap
+
+    rng = np.random.default_rng(seed)
+    occ = rng.random((48, 64)) < 0.12
+    cost = rng.random(occ.shape).astype(np.float32) ** 2 if with_cost else None
+    policy = "igprm" if with_cost else "prm"
+    whole = build_roadmap(occ, cost, nodes=120, policy=policy, seed=seed, repair=True)
+    with pytest.MonkeyPatch.context() as m:
+        m.setattr(roadmap, "_CHUNK_PIECES", 37)
+        chunked = build_roadmap(occ, cost, nodes=120, policy=policy, seed=seed, repair=True)
+    np.testing.assert_array_equal(chunked.points, whole.points)
+    np.testing.assert_array_equal(chunked.edges, whole.edges)
+    np.testing.assert_array_equal(chunked.weights, whole.weights)

@@ -63,6 +63,8 @@ _MIN_WEIGHT = 1e-12
 #: by number of segments: none below 64 (a handful of query segments: the box tests cost
 #: more than they save), a second round from 256 on.
 _TRIMS_FROM: tuple[tuple[int, int], ...] = ((256, 2), (64, 1), (0, 0))
+#: Most cell pieces traversed at once by free_and_weights (about 100 bytes each in flight).
+_CHUNK_PIECES = 1_000_000
 
 
 def prm_star_k(n: int) -> int:
@@ -333,21 +335,28 @@ def free_and_weights(occupancy: np.ndarray, maps: CollisionMaps, coster: EdgeCos
         if len(idx) == 0:
             return (ok, weights, peak) if peaks else (ok, weights)
         q0, q1 = middle_parts(q0[left], q1[left], t_leave[left], t_back[left])
-    parts = pieces(q0, q1, maps.shape, near_grid=True)
-    free = np.bincount(parts.seg, weights=occupancy.ravel()[parts.cells], minlength=len(idx)) == 0
-    exact = np.flatnonzero(parts.near_grid)
-    if len(exact):
-        free[exact] = exact_free(maps, q0[exact], q1[exact])
-    ok[idx] = free
-    weights[idx] += coster.extra(parts)
-    if not peaks:
-        return ok, weights
-    vals = coster.flat.take(parts.cells)
-    if parts.keep is not None:
-        vals[parts.keep == 0] = -np.inf
-    starts = np.searchsorted(parts.seg, np.arange(len(idx)))
-    peak[idx] = np.maximum(np.maximum.reduceat(vals, starts), coster.base)
-    return ok, weights, peak
+    # Cells per segment, to cut the traversal into chunks of at most _CHUNK_PIECES pieces
+    # (each segment is split on its own, so chunks change no result, only the memory).
+    spans = (np.abs(np.floor(q1) - np.floor(q0)).sum(axis=1) + 1).cumsum()
+    cuts = np.searchsorted(spans, np.arange(_CHUNK_PIECES, spans[-1], _CHUNK_PIECES), side="right")
+    for a, b in zip(np.concatenate([[0], cuts]), np.concatenate([cuts, [len(idx)]])):
+        if a == b:
+            continue
+        c0, c1, at = q0[a:b], q1[a:b], idx[a:b]
+        parts = pieces(c0, c1, maps.shape, near_grid=True)
+        free = np.bincount(parts.seg, weights=occupancy.ravel()[parts.cells], minlength=len(at)) == 0
+        exact = np.flatnonzero(parts.near_grid)
+        if len(exact):
+            free[exact] = exact_free(maps, c0[exact], c1[exact])
+        ok[at] = free
+        weights[at] += coster.extra(parts)
+        if peaks:
+            vals = coster.flat.take(parts.cells)
+            if parts.keep is not None:
+                vals[parts.keep == 0] = -np.inf
+            starts = np.searchsorted(parts.seg, np.arange(len(at)))
+            peak[at] = np.maximum(np.maximum.reduceat(vals, starts), coster.base)
+    return (ok, weights, peak) if peaks else (ok, weights)
 
 
 def neighbour_pairs(points: np.ndarray, k: int | None, radius: float | None,
