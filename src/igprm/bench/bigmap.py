@@ -13,7 +13,8 @@ torch's allocations) and its cold start are its own:
   ``cold_call_s`` the rest.
 * ``warm_s``: the same :func:`igprm.dropin.plan_on_map` call plus writing, repeated in
   that process (model and embedder loaded).
-* ``peak_mb``: max RSS of the process.
+* ``peak_mb``: max RSS of the process; ``cold_peak_mb`` the same after the first call,
+  what one fresh ``igprm plan`` needs (the warm call holds a second plan beside the first).
 * ``fresh_command_s`` (scale 1 only): wall time of a whole fresh ``igprm plan --map ...
   --instruction ... --out path.yaml --nav2-mask mask.yaml`` process, as the console script
   runs it (interpreter start, argument parsing, everything above, exit): the median of
@@ -109,6 +110,7 @@ def child_main(t0: float, spec_json: str) -> None:
 
     first = once("cold")
     e2e = time.perf_counter() - t0
+    cold_peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     torch_imported = "torch" in sys.modules
     t1 = time.perf_counter()
     warm = once("warm")
@@ -121,7 +123,7 @@ def child_main(t0: float, spec_json: str) -> None:
     print(json.dumps({
         "replan": replan,
         "e2e_s": e2e, "import_s": imported - t0, "cold_call_s": e2e - (imported - t0), "warm_s": warm_s,
-        "peak_mb": peak_mb, "success": bool(first.success and warm.success),
+        "peak_mb": peak_mb, "cold_peak_mb": cold_peak_mb, "success": bool(first.success and warm.success),
         "length_m": first.length_m if first.success else None,
         "width": rm.grid.width, "height": rm.grid.height,
         "working": [rm.working.width, rm.working.height], "working_m_per_px": rm.working.resolution,
