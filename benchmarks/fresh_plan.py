@@ -7,7 +7,8 @@ A TREE is a ``src`` folder put first on PYTHONPATH (``git worktree add /tmp/base
 gives one of an older commit) or ``.`` for the installed package. Per tree it prints one
 JSON line: the median wall time of ``--runs`` processes after one discarded warm-up (the
 plan the bench's ``fresh_regions_command_s`` times: building model, path YAML and Nav2 mask
-written), the median peak RSS of those processes and the 1-minute load average seen;
+written), the median CPU time (user + sys, less sensitive to other jobs on the machine)
+and peak RSS of those processes, and the 1-minute load average seen;
 ``--plain`` plans issue 25's command instead (no regions file, the sentence without the
 kitchen clause); with ``--importtime`` also the median sum of
 the top-level cumulative times of ``python -X importtime`` (imports included in that
@@ -72,6 +73,7 @@ def main() -> None:
                 "--nav2-mask", f"{tmp}/m.yaml"]
         wall: dict[str, list[float]] = {t: [] for t in args.trees}
         peak: dict[str, list[float]] = {t: [] for t in args.trees}
+        cpu: dict[str, list[float]] = {t: [] for t in args.trees}
         imports: dict[str, list[float]] = {t: [] for t in args.trees}
         loads = []
         for i in range(args.runs + 1):
@@ -88,6 +90,7 @@ def main() -> None:
                 if i:
                     wall[tree].append(elapsed)
                     peak[tree].append(usage.ru_maxrss / 1024.0)
+                    cpu[tree].append(usage.ru_utime + usage.ru_stime)
                     if args.importtime:
                         probe = subprocess.run([sys.executable, "-X", "importtime", *argv[1:]], capture_output=True,
                                                text=True, env=env)
@@ -95,7 +98,8 @@ def main() -> None:
             loads.append(os.getloadavg()[0])
     for tree in args.trees:
         row = {"tree": tree, "pyc": args.pyc, "plain": args.plain, "median_s": round(float(np.median(wall[tree])), 3),
-               "runs_s": [round(v, 3) for v in wall[tree]], "peak_mb": round(float(np.median(peak[tree]))),
+               "runs_s": [round(v, 3) for v in wall[tree]], "cpu_s": round(float(np.median(cpu[tree])), 3),
+               "peak_mb": round(float(np.median(peak[tree]))),
                "load_1min": [round(min(loads), 2), round(max(loads), 2)]}
         if args.importtime:
             row["importtime_ms"] = round(float(np.median(imports[tree])))

@@ -182,9 +182,9 @@ NOT_FOR_PLAN = ("PIL", "torch", "matplotlib", "fastapi", "uvicorn", "starlette",
 
 
 #: What a plan without a regions file does not read either: the regions readers (a plain
-#: ``as_regions(None)``).
+#: ``as_regions(None)``) and PyYAML (map_saver's map YAML is read by mapio.plain_map_yaml).
 NOT_WITHOUT_REGIONS = ("igprm.regions.model", "igprm.regions.raster", "igprm.regions.vector",
-                       "igprm.regions.geometry")
+                       "igprm.regions.geometry", "yaml")
 
 
 def _plan_loads(tmp_path, regions: bool, names) -> dict:

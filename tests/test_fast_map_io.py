@@ -254,3 +254,46 @@ def test_save_map_pgm_is_pillows_bytes(tmp_path):
         buf = io.BytesIO()
         Image.fromarray(mapio._pixels_for(mapio.grid_to_values(grid), mode, False)).save(buf, format="PPM")
         assert out.with_suffix(".pgm").read_bytes() == buf.getvalue()
+
+
+# ------------------------------------------------------------------ map YAML
+def _typed(value):
+    """A document with every scalar tagged by its type (True == 1 would hide a bool read as an int)."""
+    if isinstance(value, dict):
+        return {k: _typed(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_typed(v) for v in value]
+    return (type(value).__name__, value)
+
+
+_KEYS = ["image", "mode", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "Image", "other"]
+_VALUES = ["m.pgm", "willow-full-0.05.pgm", "dir/m.PNG", "/abs/m.pgm", "1.pgm", "2001-01-01", "a b.pgm", "'m.pgm'",
+           "\"m.pgm\"", "trinary", "Scale", "RAW", "raw ", "0.050000", "0.05", "5.", ".5", "-0.5", "+0.5", "1e-3",
+           "1.0e-3", "1.5e+3", "1.5E+3", "1_000", "0", "-0", "00", "010", "0x10", "0o7", "1:20", "1", "-1", "yes", "No",
+           "TRUE", "off", "y", "n", "~", "null", "", "[0.0, 0.0, 0.0]", "[0.000000, 0.000000, 0.000000]", "[1,2,3]",
+           "[ -1 , 2.5 ,3 ]", "[1, 2,]", "[]", "[ ]", "[1, [2]]", "[yes, 1, 2]", "[a, 1, 2]", "{a: 1}", "&a 1", "*a",
+           "!!str 1", "0.05 # comment", "0.05#c", "|", ">", "- 1", "m.pgm\t", ".inf", "-.inf", ".nan", "1.e-5",
+           "1.ee", "m.pg", "x.tar.gz", "ab"]
+_LINES = st.one_of(
+    st.tuples(st.sampled_from(_KEYS), st.sampled_from([": ", ":  ", ":", " : ", ":\t"]), st.sampled_from(_VALUES))
+    .map("".join),
+    st.sampled_from(["", "   ", "# a comment", "#image: x.pgm", "  # indented comment", "---", "...", "\t",
+                     "origin:", "  - 1.0", "\ufeffimage: m.pgm", "negate: 0\r", "# \x01", "image: m.pgm # ok"]))
+
+
+@settings(max_examples=1000, deadline=None)
+@given(st.lists(_LINES, min_size=0, max_size=6), st.booleans())
+def test_plain_map_yaml_reads_what_pyyaml_reads_or_leaves_it(lines, final_newline):
+    text = "\n".join(lines) + ("\n" if final_newline else "")
+    plain = mapio.plain_map_yaml(text)
+    if plain is None:
+        return
+    assert _typed(plain) == _typed(yaml.safe_load(text))
+
+
+def test_map_savers_yaml_is_read_without_pyyaml():
+    text = ("image: willow-full-0.05.pgm\nmode: trinary\nresolution: 0.050000\n"
+            "origin: [-51.224998, -51.224998, 0.000000]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n\n")
+    assert mapio.plain_map_yaml(text) == yaml.safe_load(text)
+    for path in mapio.bundled_maps().values():
+        assert mapio.plain_map_yaml(path.read_text()) == yaml.safe_load(path.read_text()), path

@@ -284,7 +284,7 @@ def read_map_yaml(path: PathLike, *, strict: bool = True) -> MapMetadata:
     """
     where = Path(path)
     _check_file(where, "map YAML")
-    doc = read_document(where, "yaml", MapError, "map YAML")
+    doc = read_document(where, "yaml", MapError, "map YAML", plain=plain_map_yaml)
     if not isinstance(doc, dict):
         raise MapError(f"{where}: a map YAML must be a mapping of keys "
                        f"({', '.join(REQUIRED_KEYS)}), got {type(doc).__name__}")
@@ -347,12 +347,71 @@ def _required_keys(doc: dict[Any, Any], extra: list[str], where: Path, strict: b
                    f"map_server (Nav2 loadMapYaml) refuses a map without them{lenient}")
 
 
+#: A line of a plain map YAML (:func:`plain_map_yaml`): a known key at the start of the
+#: line, one ``: `` and a value without quotes, comments or flow mappings.
+_PLAIN_LINE = re.compile(r"(image|mode|resolution|origin|negate|occupied_thresh|free_thresh): +([^'\"#{}&*!|>%@`\s][^'\"#{}&*!|>%@`]*?) *")
+_PLAIN_TEXT = re.compile(r"[\x20-\x7e\n]*")
+_PLAIN_INT = re.compile(r"-?(?:0|[1-9][0-9]*)")
+_PLAIN_FLOAT = re.compile(r"-?[0-9]+\.[0-9]*(?:[eE][-+][0-9]+)?")
+_PLAIN_LIST = re.compile(r"\[ *([^\[\],]+?(?: *, *[^\[\],]+?)*) *\]")
+_PLAIN_FILE = re.compile(r"[A-Za-z0-9_/][A-Za-z0-9_./-]*\.[A-Za-z]{2,4}")
+#: PyYAML's (YAML 1.1) bool words.
+_PLAIN_BOOLS = {w: v for v, words in ((True, ("yes", "true", "on")), (False, ("no", "false", "off")))
+                for word in words for w in (word, word.capitalize(), word.upper())}
+
+
+def _plain_scalar(text: str) -> Any:
+    """A plain scalar of :func:`plain_map_yaml` as PyYAML's safe loader resolves it (int,
+    float, bool, a file name or a map_server mode), or None for anything else."""
+    if _PLAIN_INT.fullmatch(text):
+        return int(text)
+    if _PLAIN_FLOAT.fullmatch(text):
+        return float(text)
+    if text in _PLAIN_BOOLS:
+        return _PLAIN_BOOLS[text]
+    if _PLAIN_FILE.fullmatch(text) or (text.isascii() and text.isalpha() and text.lower() in MODES):
+        return text
+    return None
+
+
+def plain_map_yaml(text: str) -> dict[str, Any] | None:
+    """The document of a map YAML as map_saver writes it (each known key once on its own
+    line, numbers, a bool word, a file name, a mode, a flow list of numbers; blank lines
+    and whole-line comments), parsed without PyYAML to what ``yaml.safe_load`` gives
+    (tests/test_fast_map_io.py compares the two); None for any other text, which PyYAML
+    then reads. Saves importing PyYAML (about 15 ms) on every fresh plan."""
+    if not _PLAIN_TEXT.fullmatch(text):  # PyYAML refuses some control characters even in comments
+        return None
+    doc: dict[str, Any] = {}
+    for line in text.split("\n"):
+        if not line.strip(" ") or line.startswith("#"):
+            continue
+        match = _PLAIN_LINE.fullmatch(line)
+        if match is None or match.group(1) in doc:
+            return None
+        value = match.group(2)
+        if value.startswith("["):
+            items = _PLAIN_LIST.fullmatch(value)
+            if items is None:
+                return None
+            parsed = [_plain_scalar(item.strip(" ")) for item in items.group(1).split(",")]
+            if any(isinstance(v, (bool, str)) or v is None for v in parsed):
+                return None
+        else:
+            parsed = _plain_scalar(value)
+            if parsed is None:
+                return None
+        doc[match.group(1)] = parsed
+    return doc or None
+
+
 def read_document(path: Path, kind: str, error: type[Exception] = MapError, what: str = "file",
-                  label: str | None = None) -> Any:
+                  label: str | None = None, plain: Any = None) -> Any:
     """The parsed YAML (``kind`` "yaml", :func:`safe_load_yaml`) or JSON (``kind`` "json")
     document at ``path``; ``error`` with a one-line message naming the file when it cannot be
     read, is not UTF-8 text, does not parse or nests too deeply (``label`` names the format
-    in messages: "YAML", "JSON", "GeoJSON")."""
+    in messages: "YAML", "JSON", "GeoJSON"). ``plain``: a parser of YAML texts that gives
+    PyYAML's document or None (:func:`plain_map_yaml`), tried first."""
     label = label or ("JSON" if kind == "json" else "YAML")
     try:
         text = path.read_text(encoding="utf-8")
@@ -369,6 +428,9 @@ def read_document(path: Path, kind: str, error: type[Exception] = MapError, what
             raise error(f"{path}: malformed {label}: nested too deeply") from None
         except json.JSONDecodeError as exc:
             raise error(f"{path}: malformed {label}: {_first_line(exc)}") from None
+    doc = plain(text) if plain is not None else None
+    if doc is not None:
+        return doc
     import yaml
 
     try:
