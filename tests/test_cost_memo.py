@@ -14,7 +14,8 @@ from igprm.model.resolve import resolve_model
 
 
 class Counting:
-    """A bundled model whose predictions are counted (the rest passes through)."""
+    """A bundled model whose predictions are counted (the rest, its fingerprint too, passes
+    through)."""
 
     def __init__(self, model):
         self._model, self.calls = model, 0
@@ -67,7 +68,7 @@ def test_a_kept_prediction_equals_a_fresh_one_and_is_the_callers_copy(counting):
 def test_the_store_is_bounded(counting, monkeypatch):
     source = LearnedCost(counting)
     one = source.cost(_grid(3), make_request("move carefully"))
-    monkeypatch.setattr(memo, "MEMO_BYTES", int(one.nbytes * 2.5))
+    monkeypatch.setattr(memo._kept, "max_bytes", int(one.nbytes * 2.5))
     for seed in (4, 5, 6):
         source.cost(_grid(seed), make_request("move carefully"))
     calls = counting.calls
@@ -75,3 +76,14 @@ def test_the_store_is_bounded(counting, monkeypatch):
     assert counting.calls == calls + 1
     source.cost(_grid(6), make_request("move carefully"))        # the newest is kept
     assert counting.calls == calls + 1
+
+
+def test_a_network_without_a_fingerprint_is_predicted_every_time(counting):
+    class Bare(Counting):
+        fingerprint = None
+
+    bare = Bare(counting._model)
+    source, grid = LearnedCost(bare), _grid(7)
+    source.cost(grid, make_request("move carefully"))
+    source.cost(grid, make_request("move carefully"))
+    assert bare.calls == 2

@@ -96,8 +96,8 @@ class LearnedCost:
 
         vector = self.vectors([request])[0]
         channels = self.model.map_channels(working)
-        key = input_key(channels[0], vector, self.tile, self.margin)
-        return remembered(self.model, key, lambda: predict_tiled(
+        key = input_key(self.model, channels[0], vector, self.tile, self.margin)
+        return remembered(key, lambda: predict_tiled(
             self.model, working, vector, tile=self.tile, margin=self.margin, progress=self.progress,
             channels=channels))
 

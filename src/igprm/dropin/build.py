@@ -5,7 +5,8 @@ Steps: load the map (refusing maps above :func:`~igprm.dropin.inputs.max_map_pix
 resample it to the model's working pixel scale (:mod:`igprm.resample`); predict the cost
 map over the whole working map (tiled where large), or take the given cost map, or the
 expert rule of the reading (``cost_source="expert"``); compose named places; build the
-roadmap on the working map, sized by free area.
+roadmap on the working map, sized by free area. Predictions and roadmaps are kept per
+process by what they are computed from (:mod:`igprm.costs.memo`, :func:`kept_roadmap`).
 """
 
 from __future__ import annotations
@@ -38,7 +39,8 @@ from igprm.dropin.result import MapPlanResult
 from igprm.errors import IgprmError, MapError, ParameterError
 from igprm.grid import Grid
 from igprm.model.resolve import model_identity, resolve_model
-from igprm.planning.roadmap import build_roadmap, check_policy
+from igprm.kept import KeptStore, content_key
+from igprm.planning.roadmap import Roadmap, build_roadmap, check_policy
 from igprm.regions import as_regions
 from igprm.resample import (
     choose_resampling,
@@ -48,6 +50,38 @@ from igprm.resample import (
 )
 
 logger = logging.getLogger(__name__)
+
+
+#: Bytes of roadmaps kept per process (a Willow roadmap with its cost map is about 3 MB).
+ROADMAP_BYTES = 128 * 2**20
+_roadmaps: KeptStore[Roadmap] = KeptStore(
+    ROADMAP_BYTES, lambda rm: rm.points.nbytes + rm.edges.nbytes + rm.weights.nbytes + rm.occupancy.nbytes
+    + (rm.cost.nbytes if rm.cost is not None else 0))
+
+
+def kept_roadmap(occupancy: np.ndarray, cost: np.ndarray | None, *, nodes: int, policy: str, seed: Any,
+                 k: int | None) -> Roadmap:
+    """:func:`~igprm.planning.roadmap.build_roadmap` of the working ``occupancy`` and
+    ``cost``, kept per process by everything it is built from (:mod:`igprm.kept`): the same
+    reading in other words on the same map gets the same roadmap without building it
+    again (roadmaps are not changed by queries, so one may serve several prepared maps). A
+    seed given as a numpy Generator is not kept (its state is part of the input)."""
+    if isinstance(seed, np.random.Generator):
+        return build_roadmap(occupancy, cost, nodes=nodes, policy=policy, seed=seed, k=k)
+    key = content_key("roadmap", np.asarray(occupancy, dtype=bool), None if cost is None else np.asarray(cost),
+                      nodes, policy, seed, k)
+    found = _roadmaps.get(key)
+    if found is not None:
+        logger.debug("roadmap re-used (same occupancy, cost and settings)")
+        return found
+    roadmap = build_roadmap(occupancy, cost, nodes=nodes, policy=policy, seed=seed, k=k)
+    _roadmaps.put(key, roadmap)
+    return roadmap
+
+
+def forget_roadmaps() -> None:
+    """Drop every kept roadmap (benchmarks of the cold path; tests)."""
+    _roadmaps.clear()
 
 
 def _check_request(instruction: Any, cost: Any, options: PlanOptions) -> None:
@@ -212,8 +246,8 @@ def prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, model
     roadmap = None
     if opts.planner != "astar":
         policy = check_policy(opts.planner)
-        roadmap = build_roadmap(plan_working.occupancy, work_cost if policy == "igprm" else None, nodes=n,
-                                policy=policy, seed=opts.seed, k=opts.k)
+        roadmap = kept_roadmap(plan_working.occupancy, work_cost if policy == "igprm" else None, nodes=n,
+                               policy=policy, seed=opts.seed, k=opts.k)
     timings["build_ms"] = (time.perf_counter() - t) * 1e3
     logger.info("%s: %dx%d px at %g m/px -> working %dx%d at %g m/px, %s", label, grid.width, grid.height,
                 grid.resolution, working.width, working.height, working.resolution,
