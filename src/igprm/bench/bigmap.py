@@ -29,8 +29,10 @@ torch's allocations) and its cold start are its own:
   none of the others and not the plan's has, so that each needs its own prediction:
   reading, gate, resampling, cost prediction, roadmap), with the median of each stage;
   ``reworded_ms`` the same for the same readings in other words
-  (:data:`REWORDED_SENTENCES`: the kept prediction is re-used, :mod:`igprm.costs.memo`, the
-  roadmap is built again), and ``dijkstra_ms`` the median time of one single-source scipy
+  (:data:`REWORDED_SENTENCES`: the kept prediction and roadmap are re-used,
+  :mod:`igprm.costs.memo`, :func:`igprm.dropin.build.kept_roadmap`), ``places_ms`` for the
+  six readings each avoiding one bundled region (:data:`PLACES`: the prediction is kept, the
+  roadmap is built for the map with the region blocked), and ``dijkstra_ms`` the median time of one single-source scipy
   Dijkstra over the original map's free cells (8-connected, graph built beforehand), the
   issue's yardstick for a new sentence, timed in the same process.
 * ``torch_imported``: whether the measured process imported torch at all (it does not when
@@ -74,10 +76,13 @@ DEFAULT_SCALES = (0.5, 1.0, 2.0, 3.0, 4.0)
 REPLAN_SENTENCES = ("stick to the wide corridors", "go through the narrowest passages", "hurry up",
                     "the wheelchair robot should move with care", "the robot has legs, run",
                     "speed the wheelchair along the broad halls")
-#: The same six readings in other words (their predictions are kept; roadmaps are rebuilt).
+#: The same six readings in other words (their predictions and roadmaps are kept).
 REWORDED_SENTENCES = ("use the widest hallways", "keep to tight gaps", "as quickly as possible please",
                       "gently, it is a wheelchair", "legged robot, be quick",
                       "quick, wheelchair, wide corridors only")
+#: Places avoided with the same six readings (bundled Willow regions): each prediction is
+#: kept, each roadmap is built for the map with that region blocked.
+PLACES = ("kitchen", "lobby", "robot lab", "west lab", "server room", "north hallway")
 #: Default number of new start/goal pairs of the replanning measurement.
 DEFAULT_QUERIES = 20
 #: Measured fresh ``igprm plan`` processes (after one warm-up); their median is reported.
@@ -173,12 +178,15 @@ def replanning(spec: dict[str, Any], prepared: Any) -> dict[str, Any]:
     loaded, kind, label = load_planning_map(spec["map"])
     options = PlanOptions.make(force=True)
 
-    def prepare_each(texts: Sequence[str]) -> tuple[list[float], dict[str, list[float]]]:
+    regions = _bundled_regions()                       # replanning runs on the bundled map (scale 1)
+
+    def prepare_each(texts: Sequence[str], places: Any = None) -> tuple[list[float], dict[str, list[float]]]:
         times_ms: list[float] = []
         stages: dict[str, list[float]] = {}
         for text in texts:
             t = time.perf_counter()
-            new = prepare(loaded, kind, label, text, model=spec["model"], cost=None, options=options)
+            new = prepare(loaded, kind, label, text, model=spec["model"], cost=None, options=options,
+                          regions=places)
             times_ms.append((time.perf_counter() - t) * 1e3)
             for key, value in new.timings.items():
                 stages.setdefault(key, []).append(value)
@@ -186,6 +194,8 @@ def replanning(spec: dict[str, Any], prepared: Any) -> dict[str, Any]:
 
     sentence_ms, stages = prepare_each(REPLAN_SENTENCES)
     reworded_ms, reworded_stages = prepare_each(REWORDED_SENTENCES)
+    places_ms, places_stages = (prepare_each([f"{t}, and stay out of the {p}" for t, p in zip(REPLAN_SENTENCES, PLACES)],
+                                             regions) if regions is not None else ([], {}))
     dijkstra = _dijkstra_ms(loaded.occupancy, pairs[0][0])
     return {"queries": len(times), "query_ms": float(np.median(times)), "query_ms_max": float(np.max(times)),
             "query_found": found / max(len(times), 1),
@@ -199,6 +209,9 @@ def replanning(spec: dict[str, Any], prepared: Any) -> dict[str, Any]:
             "sentence_stages_ms": {k: round(float(np.median(v)), 1) for k, v in stages.items()},
             "reworded_ms": float(np.median(reworded_ms)), "reworded_ms_runs": [round(v, 1) for v in reworded_ms],
             "reworded_stages_ms": {k: round(float(np.median(v)), 1) for k, v in reworded_stages.items()},
+            "places_ms": float(np.median(places_ms)) if places_ms else None,
+            "places_ms_runs": [round(v, 1) for v in places_ms],
+            "places_stages_ms": {k: round(float(np.median(v)), 1) for k, v in places_stages.items()},
             "dijkstra_ms": dijkstra,
             "nodes": prepared.roadmap.n_nodes if prepared.roadmap is not None else 0}
 
@@ -479,7 +492,8 @@ def run(args: argparse.Namespace) -> int:
               f"(max {rp['query_ms_max']:.1f}, {rp['queries']} pairs, found {rp['query_found']:.2f}){refined}; "
               f"new sentence {rp['sentence_ms']:.0f} ms median over {rp['sentences']} "
               f"(stages: {', '.join(f'{k} {v:g}' for k, v in rp['sentence_stages_ms'].items())}); "
-              f"the same readings reworded {rp['reworded_ms']:.0f} ms; one Dijkstra over the map's free cells "
+              f"the same readings reworded {rp['reworded_ms']:.0f} ms, with a place avoided "
+              f"{rp['places_ms'] or float('nan'):.0f} ms; one Dijkstra over the map's free cells "
               f"{rp['dijkstra_ms']:.0f} ms")
     if report["warm_s_area_slope"] is not None:
         print(f"warm time vs area, log-log slope: {report['warm_s_area_slope']:.2f}")
