@@ -49,3 +49,34 @@ def test_a_kept_roadmap_equals_a_fresh_build(grid):
     assert fresh is not kept
     for name in ("points", "edges", "weights"):
         np.testing.assert_array_equal(getattr(fresh, name), getattr(kept, name))
+
+
+def test_a_place_avoided_carries_the_readings_roadmap_over():
+    """"..., and avoid the kitchen" starts from the roadmap of the reading alone (kept) and
+    checks again only what the blocked region changes; the path keeps out of it, and the
+    same request fresh gives the same roadmap."""
+    from test_dropin_places import GOAL, START, two_corridors
+
+    from igprm.dropin import plan_on_map
+    from igprm.regions import regions_from_masks
+
+    forget_roadmaps()
+    grid, masks = two_corridors()
+    regions = regions_from_masks(masks, grid)
+    plain = build_map_roadmap(grid, "move carefully", regions=regions, cost_source="expert", nodes=300, seed=3)
+    avoid = build_map_roadmap(grid, "move carefully, and avoid the kitchen", regions=regions, cost_source="expert",
+                              nodes=300, seed=3)
+    assert avoid.roadmap is not plain.roadmap and avoid.roadmap.n_nodes <= plain.roadmap.n_nodes
+    kept_points = {tuple(p) for p in plain.roadmap.points}
+    assert sum(tuple(p) in kept_points for p in avoid.roadmap.points) >= 0.8 * avoid.roadmap.n_nodes
+    result = plan_on_map(grid, START, GOAL, "move carefully, and avoid the kitchen", regions=regions, pixels=True,
+                         cost_source="expert", nodes=300, seed=3)
+    assert result.success
+    cells = np.floor(result.path_pixels).astype(int)
+    assert not masks["kitchen"][cells[:, 1], cells[:, 0]].any()
+    forget_roadmaps()
+    fresh = build_map_roadmap(grid, "move carefully, and avoid the kitchen", regions=regions, cost_source="expert",
+                              nodes=300, seed=3)
+    np.testing.assert_array_equal(fresh.roadmap.points, avoid.roadmap.points)
+    np.testing.assert_array_equal(fresh.roadmap.edges, avoid.roadmap.edges)
+    forget_roadmaps()

@@ -23,6 +23,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("L0a", ("errors",)),
     ("L0b", ("arraycheck",)),
     ("L0c", ("grid", "support", "hashing", "lazy", "maplimits", "costmap")),
+    ("L0d", ("kept",)),
     ("L1a", ("mapio", "metrics", "planning", "resample")),
     ("L1b", ("viz",)),
     ("L2a", ("regions",)),

@@ -284,3 +284,63 @@ def test_roadmap_traversed_in_small_chunks_equals_one_traversal(seed, with_cost)
     np.testing.assert_array_equal(chunked.points, whole.points)
     np.testing.assert_array_equal(chunked.edges, whole.edges)
     np.testing.assert_array_equal(chunked.weights, whole.weights)
+
+
+def _room_map(seed):
+    rng = np.random.default_rng(seed)
+    occ = rng.random((50, 70)) < 0.08
+    cost = (rng.random(occ.shape) ** 2).astype(np.float32)
+    return occ, cost
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 10_000), st.booleans(), st.booleans())
+def test_a_carried_over_roadmap_equals_checking_and_weighing_every_edge_again(seed, block, zone):
+    """derive_roadmap re-checks only edges near the change: every edge it keeps is free on
+    the new map and weighs (and peaks) what the edge rule gives there, no node lies in a
+    newly blocked cell."""
+    from igprm.planning.roadmap import derive_roadmap
+
+    occ, cost = _room_map(seed)
+    base = build_roadmap(occ, cost, nodes=150, seed=seed)
+    rng = np.random.default_rng(seed + 7)
+    r, c = int(rng.integers(5, 35)), int(rng.integers(5, 50))
+    occ1, cost1 = occ.copy(), cost.copy()
+    if block:
+        occ1[r:r + 10, c:c + 12] = True
+    if zone:
+        cost1[max(r - 8, 0):r + 4, c:c + 20] = np.maximum(cost1[max(r - 8, 0):r + 4, c:c + 20], 0.8)
+    assume(block or zone)
+    derived = derive_roadmap(base, occ1, cost1)
+    p0, p1 = derived.points[derived.edges[:, 0]], derived.points[derived.edges[:, 1]]
+    maps = collision_maps(occ1, quick=False)
+    ok, w, pk = roadmap_mod().free_and_weights(occ1, maps, edge_cost(cost1, occupancy=occ1), p0, p1, peaks=True)
+    assert ok.all()
+    np.testing.assert_allclose(derived.weights, w, rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(derived._peaks, pk)
+    cells = derived.points.astype(int)
+    assert not occ1[cells[:, 1], cells[:, 0]].any()
+    assert derived.n_nodes <= base.n_nodes
+    assert np.all(segments_free(occ1, p0, p1))
+
+
+def roadmap_mod():
+    import igprm.planning.roadmap as roadmap
+
+    return roadmap
+
+
+def test_carrying_over_checks_its_input():
+    from igprm.planning.roadmap import derive_roadmap
+
+    occ, cost = _room_map(1)
+    base = build_roadmap(occ, cost, nodes=100, seed=1)
+    assert derive_roadmap(base, occ, cost) is base                 # nothing changed
+    freed = occ.copy()
+    freed[occ] = False
+    with pytest.raises(ParameterError, match="frees obstacle"):
+        derive_roadmap(base, freed, cost)
+    with pytest.raises(ParameterError, match="shape"):
+        derive_roadmap(base, occ[:-1], cost[:-1])
+    with pytest.raises(ParameterError, match="igprm"):
+        derive_roadmap(build_roadmap(occ, None, nodes=100, policy="prm"), occ, cost)

@@ -10,29 +10,13 @@ planner's roadmaps (:mod:`igprm.dropin.build`).
 
 from __future__ import annotations
 
-import hashlib
 import threading
 from collections import OrderedDict
-from typing import Any, Callable, Generic, TypeVar
+from typing import Callable, Generic, TypeVar
 
-import numpy as np
+from igprm.hashing import content_key as content_key  # the keys; importable from here too
 
 T = TypeVar("T")
-
-
-def content_key(*parts: Any) -> bytes:
-    """A 20-byte digest of ``parts``: numpy arrays by dtype, shape and bytes, anything else
-    by its ``repr``."""
-    h = hashlib.blake2b(digest_size=20)
-    for part in parts:
-        if isinstance(part, np.ndarray):
-            a = np.ascontiguousarray(part)
-            h.update(repr((a.dtype.str, a.shape)).encode())
-            h.update(a.tobytes())
-        else:
-            h.update(repr(part).encode())
-        h.update(b"|")
-    return h.digest()
 
 
 class KeptStore(Generic[T]):

@@ -40,7 +40,7 @@ from igprm.errors import IgprmError, MapError, ParameterError
 from igprm.grid import Grid
 from igprm.model.resolve import model_identity, resolve_model
 from igprm.kept import KeptStore, content_key
-from igprm.planning.roadmap import Roadmap, build_roadmap, check_policy
+from igprm.planning.roadmap import Roadmap, build_roadmap, check_policy, derive_roadmap
 from igprm.regions import as_regions
 from igprm.resample import (
     choose_resampling,
@@ -75,6 +75,19 @@ def kept_roadmap(occupancy: np.ndarray, cost: np.ndarray | None, *, nodes: int, 
         logger.debug("roadmap re-used (same occupancy, cost and settings)")
         return found
     roadmap = build_roadmap(occupancy, cost, nodes=nodes, policy=policy, seed=seed, k=k)
+    _roadmaps.put(key, roadmap)
+    return roadmap
+
+
+def kept_derived(base: Roadmap, occupancy: np.ndarray, cost: np.ndarray) -> Roadmap:
+    """:func:`~igprm.planning.roadmap.derive_roadmap` of ``base`` onto the working
+    ``occupancy`` and ``cost``, kept like :func:`kept_roadmap`."""
+    key = content_key("derived", base.points, base.edges, base.weights, np.asarray(occupancy, dtype=bool),
+                      np.asarray(cost))
+    found = _roadmaps.get(key)
+    if found is not None:
+        return found
+    roadmap = derive_roadmap(base, occupancy, cost)
     _roadmaps.put(key, roadmap)
     return roadmap
 
@@ -209,6 +222,7 @@ def prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, model
         t = time.perf_counter()
         work_cost = source.cost(working, request, rs)
         timings["predict_ms"] = (time.perf_counter() - t) * 1e3
+    predicted = work_cost                              # before places and zones
     interpretation = None
     if request is not None:
         t = time.perf_counter()
@@ -246,8 +260,17 @@ def prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, model
     roadmap = None
     if opts.planner != "astar":
         policy = check_policy(opts.planner)
-        roadmap = kept_roadmap(plan_working.occupancy, work_cost if policy == "igprm" else None, nodes=n,
-                               policy=policy, seed=opts.seed, k=opts.k)
+        local = plan_working is not working or work_cost is not predicted   # places blocked, zones costlier
+        if policy == "igprm" and predicted is not None and local and density == opts.density:
+            # The reading's own roadmap, carried over to the places and zones (docs/dropin.md).
+            n_map = node_count(int(working.free.sum()), density, resolution=working.resolution) \
+                if opts.nodes is None else opts.nodes
+            base = kept_roadmap(working.occupancy, predicted, nodes=n_map, policy=policy, seed=opts.seed, k=opts.k)
+            roadmap = kept_derived(base, plan_working.occupancy, work_cost)
+            n = roadmap.n_nodes
+        else:
+            roadmap = kept_roadmap(plan_working.occupancy, work_cost if policy == "igprm" else None, nodes=n,
+                                   policy=policy, seed=opts.seed, k=opts.k)
     timings["build_ms"] = (time.perf_counter() - t) * 1e3
     logger.info("%s: %dx%d px at %g m/px -> working %dx%d at %g m/px, %s", label, grid.width, grid.height,
                 grid.resolution, working.width, working.height, working.resolution,

@@ -119,6 +119,8 @@ class Roadmap:
     _maps: CollisionMaps | None = field(default=None, init=False, repr=False)
     _graph: csr_matrix | None = field(default=None, init=False, repr=False)
     _coster: EdgeCost | None = field(default=None, init=False, repr=False)
+    #: float64 (E,) the costliest cell each edge passes ("igprm" builds; None otherwise).
+    _peaks: np.ndarray | None = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
         self.occupancy = as_occupancy(self.occupancy)
@@ -380,12 +382,12 @@ def neighbour_pairs(points: np.ndarray, k: int | None, radius: float | None,
 
 def _repair(occ: np.ndarray, cost: np.ndarray | None, maps: CollisionMaps, coster: EdgeCost, points: np.ndarray,
             edges: np.ndarray, weights: np.ndarray, peaks: np.ndarray, k: int | None, radius: float | None,
-            nodes: int, tree: cKDTree) -> tuple[np.ndarray, np.ndarray, np.ndarray, cKDTree]:
+            nodes: int, tree: cKDTree) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, cKDTree]:
     """The roadmap after :mod:`igprm.planning.repair` (the levels of :data:`REPAIR_LEVELS`;
     PRM: free space), with as many original nodes dropped as bridge nodes were added
     (:func:`~igprm.planning.repair.safe_drops`; same node count).
     ``cost`` None: a PRM roadmap (``coster`` prepared on a zero cost, weights are lengths).
-    Returns (points, edges, weights, k-d tree)."""
+    Returns (points, edges, weights, peaks, k-d tree)."""
     n = len(points)
     budget = int(REPAIR_SHARE * nodes)
 
@@ -411,7 +413,7 @@ def _repair(occ: np.ndarray, cost: np.ndarray | None, maps: CollisionMaps, coste
         protected.append(bridges.edges.ravel())
         added += len(bridges.points)
     if not protected:
-        return points, edges, weights, tree
+        return points, edges, weights, peaks, tree
     tree = _tree(points)
     if added:  # the new nodes join their neighbours like any node
         new = np.arange(n, len(points))
@@ -451,11 +453,12 @@ def _repair(occ: np.ndarray, cost: np.ndarray | None, maps: CollisionMaps, coste
         good = keep[edges[:, 0]] & keep[edges[:, 1]]
         edges = remap[edges[good]]
         weights = weights[good]
+        peaks = peaks[good]
         points = points[keep]
         edges = np.sort(edges, axis=1)
         tree = _tree(points)
     log.info("repair: %d bridge node(s) added in place of as many open-space nodes", added)
-    return points, edges, weights, tree
+    return points, edges, weights, peaks, tree
 
 
 def _check_int(name: str, value: Any, minimum: int) -> int:
@@ -546,8 +549,8 @@ def build_roadmap(occupancy: np.ndarray | Grid, cost: np.ndarray | None = None, 
         if cost_map is None:
             coster = edge_cost(np.zeros(occ.shape, dtype=np.float32), floor=floor, step=step, occupancy=occ)
             peaks = np.zeros(len(edges))
-        points, edges, weights, tree = _repair(occ, cost_map, maps, coster, points, edges, weights, peaks, k,
-                                               radius, nodes, tree)
+        points, edges, weights, peaks, tree = _repair(occ, cost_map, maps, coster, points, edges, weights, peaks,
+                                                      k, radius, nodes, tree)
         if cost_map is None:
             coster = None
     build_ms = (time.perf_counter() - t0) * 1e3
@@ -555,4 +558,81 @@ def build_roadmap(occupancy: np.ndarray | Grid, cost: np.ndarray | None = None, 
              policy, nodes, len(edges), len(pairs), build_ms)
     roadmap = Roadmap(points, edges, weights, occ, cost_map, policy, k, radius, floor, step, build_ms, bool(repair))
     roadmap._tree, roadmap._maps, roadmap._coster = tree, maps, coster
+    if cost_map is not None:
+        roadmap._peaks = peaks
     return roadmap
+
+
+def derive_roadmap(base: Roadmap, occupancy: np.ndarray, cost: np.ndarray) -> Roadmap:
+    """The IG-PRM roadmap ``base`` carried over to a map with more obstacles and another cost
+    (places blocked, careful zones costlier): its nodes in cells still free, its edges
+    unchanged where they pass no changed cell, every other edge checked and weighed again
+    under the new map (:func:`free_and_weights`), then repaired as a build repairs
+    (:mod:`igprm.planning.repair`, same node budget). Much cheaper than a new build when the
+    change is local: only the edges near it are traversed again.
+
+    ``occupancy``: bool (H, W), ``base.occupancy`` plus new obstacles; ``cost``: float (H, W)
+    in [0, 1]. The result depends only on ``base`` and the new map (deterministic).
+
+    Raises:
+        ParameterError: ``base`` is not an IG-PRM roadmap, or the new map removes obstacles
+            or has another shape.
+    """
+    t0 = time.perf_counter()
+    if base.policy != "igprm" or base.cost is None:
+        raise ParameterError("derive_roadmap needs an 'igprm' roadmap")
+    occ = as_occupancy(occupancy)
+    if occ.shape != base.occupancy.shape:
+        raise ParameterError(f"derive_roadmap: map shape {occ.shape} differs from the roadmap's "
+                             f"{base.occupancy.shape}")
+    if np.any(base.occupancy & ~occ):
+        raise ParameterError("derive_roadmap: the new map frees obstacle cells of the roadmap's map")
+    cost_map = check_cost_map(cost, occ.shape)
+    changed = (occ != base.occupancy) | (cost_map != base.cost)
+    if not changed.any():
+        return base
+    maps = collision_maps(occ, quick=False)
+    coster = edge_cost(cost_map, floor=base.floor, step=base.step, occupancy=occ)
+    points, edges = base.points, base.edges
+    peaks = base._peaks
+    if peaks is None or coster.base != float(base.cost.min()):   # every weight changes with the base
+        again = np.ones(len(edges), dtype=bool)
+        peaks = np.zeros(len(edges)) if peaks is None else peaks
+    else:
+        again = _passes_any(changed, points[edges[:, 0]], points[edges[:, 1]])
+    weights, peaks = base.weights.copy(), peaks.copy()
+    ok = np.ones(len(edges), dtype=bool)
+    if again.any():
+        a = np.flatnonzero(again)
+        ok[a], weights[a], peaks[a] = free_and_weights(occ, maps, coster, points[edges[a, 0]], points[edges[a, 1]],
+                                                       peaks=True)
+    cells = points[:, 1].astype(np.intp) * occ.shape[1] + points[:, 0].astype(np.intp)
+    alive = ~occ.ravel()[cells]
+    ok &= alive[edges[:, 0]] & alive[edges[:, 1]]
+    remap = np.cumsum(alive) - 1
+    points, edges, weights, peaks = points[alive], remap[edges[ok]], weights[ok], peaks[ok]
+    tree = _tree(points)
+    if base.repair:
+        points, edges, weights, peaks, tree = _repair(occ, cost_map, maps, coster, points, edges, weights, peaks,
+                                                      base.k, base.radius, len(points), tree)
+    build_ms = (time.perf_counter() - t0) * 1e3
+    log.info("igprm roadmap carried over: %d of %d nodes kept, %d edges checked again, %.2f ms",
+             int(alive.sum()), base.n_nodes, int(again.sum()), build_ms)
+    roadmap = Roadmap(points, edges, weights, occ, cost_map, "igprm", base.k, base.radius, base.floor, base.step,
+                      build_ms, base.repair)
+    roadmap._tree, roadmap._maps, roadmap._coster, roadmap._peaks = tree, maps, coster, peaks
+    return roadmap
+
+
+def _passes_any(mask: np.ndarray, p0: np.ndarray, p1: np.ndarray) -> np.ndarray:
+    """bool (E,): a superset of the segments ``p0[i] -> p1[i]`` that pass or touch a True
+    cell of ``mask`` (bool (H, W)): those whose bounding box, grown by one cell, holds one
+    (from a summed-area table)."""
+    h, w = mask.shape
+    table = np.zeros((h + 1, w + 1), dtype=np.int32)
+    np.cumsum(np.cumsum(mask, axis=0, dtype=np.int32), axis=1, out=table[1:, 1:])
+    lo = np.floor(np.minimum(p0, p1)).astype(np.intp) - 1
+    hi = np.floor(np.maximum(p0, p1)).astype(np.intp) + 2
+    c0, c1 = np.clip(lo[:, 0], 0, w), np.clip(hi[:, 0], 0, w)
+    r0, r1 = np.clip(lo[:, 1], 0, h), np.clip(hi[:, 1], 0, h)
+    return (table[r1, c1] - table[r0, c1] - table[r1, c0] + table[r0, c0]) > 0
