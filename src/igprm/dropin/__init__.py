@@ -26,10 +26,14 @@ from igprm.dropin.inputs import (
 from igprm.dropin.options import COST_SOURCES, DEFAULT_MAP_K, PlanOptions
 from igprm.dropin.prepared import MAX_JOIN_RADIUS, MapRoadmap
 from igprm.dropin.result import MapPlanResult
-from igprm.dropin.storage import load_map_roadmap, save_map_roadmap
+from igprm.lazy import lazy_getattr
 
 __all__ = [
     "COST_SOURCES", "DEFAULT_MAP_K", "MAX_JOIN_RADIUS", "MAX_MAP_PIXELS_ENV", "MapPlanResult", "MapRoadmap",
     "PlanOptions", "build_map_roadmap", "check_map_size", "default_pixels", "load_map_roadmap",
     "load_planning_map", "map_point", "max_map_pixels", "plan_on_map", "prepare", "save_map_roadmap",
 ]
+
+#: Roadmap files are read and written on first use (a plan neither saves nor loads one).
+__getattr__ = lazy_getattr(__name__, {"load_map_roadmap": "igprm.dropin.storage",
+                                      "save_map_roadmap": "igprm.dropin.storage"}, globals())

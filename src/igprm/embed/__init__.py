@@ -13,17 +13,24 @@ torch nor sentence-transformers; they load on the first ``embed``.
 
 from __future__ import annotations
 
-from igprm.embed.base import Embedder
-from igprm.embed.cache import CacheInfo, CachedEmbedder
-from igprm.embed.http import OpenAIEmbedder
-from igprm.embed.minilm import MiniLMEmbedder
-from igprm.embed.projection import DEFAULT_DIM, Projection
-from igprm.embed.reading import ReadingEmbedder
-from igprm.embed.registry import BUILTIN_EMBEDDERS, get_embedder, register_embedder, registered_embedders
-from igprm.instructions.text import MAX_INSTRUCTION_CHARS, check_instruction, check_instructions
+from igprm.lazy import lazy_getattr
+
+# Imported on first use: the building model's reading code (igprm.embed.reading) loads
+# neither the HTTP client, the MiniLM/ONNX encoders nor the registry.
+_LAZY = {
+    "Embedder": "igprm.embed.base", "CacheInfo": "igprm.embed.cache", "CachedEmbedder": "igprm.embed.cache",
+    "OpenAIEmbedder": "igprm.embed.http", "MiniLMEmbedder": "igprm.embed.minilm",
+    "DEFAULT_DIM": "igprm.embed.projection", "Projection": "igprm.embed.projection",
+    "ReadingEmbedder": "igprm.embed.reading", "BUILTIN_EMBEDDERS": "igprm.embed.registry",
+    "get_embedder": "igprm.embed.registry", "register_embedder": "igprm.embed.registry",
+    "registered_embedders": "igprm.embed.registry", "MAX_INSTRUCTION_CHARS": "igprm.instructions.text",
+    "check_instruction": "igprm.instructions.text", "check_instructions": "igprm.instructions.text",
+}
 
 __all__ = [
     "BUILTIN_EMBEDDERS", "DEFAULT_DIM", "MAX_INSTRUCTION_CHARS", "CacheInfo", "CachedEmbedder", "Embedder",
     "MiniLMEmbedder", "OpenAIEmbedder", "Projection", "ReadingEmbedder", "check_instruction", "check_instructions",
     "get_embedder", "register_embedder", "registered_embedders",
 ]
+
+__getattr__ = lazy_getattr(__name__, _LAZY, globals())

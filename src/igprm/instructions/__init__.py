@@ -8,28 +8,17 @@ or the ``"unseen"`` split (only the unseen half of the test set).
 
 from __future__ import annotations
 
-from igprm.instructions.corpus import (
-    CORPORA,
-    ROBOT_WORDS,
-    SPLITS,
-    UNRELATED_SPLITS,
-    Corpus,
-    Sentence,
-    all_sentences,
-    corpus_stats,
-    load_corpus,
-    load_corpus_file,
-    load_instruction_file,
-    load_unrelated,
-    max_jaccard,
-    normalise,
-    overlap_stats,
-    robot_types,
-    token_jaccard,
-)
+from igprm.lazy import lazy_getattr
+
+# The corpora load on first use: the reader needs only igprm.instructions.text.
+_NAMES = ("CORPORA", "ROBOT_WORDS", "SPLITS", "UNRELATED_SPLITS", "Corpus", "Sentence", "all_sentences", "corpus_stats",
+          "load_corpus", "load_corpus_file", "load_instruction_file", "load_unrelated", "max_jaccard", "normalise",
+          "overlap_stats", "robot_types", "token_jaccard")
 
 __all__ = [
     "CORPORA", "ROBOT_WORDS", "SPLITS", "UNRELATED_SPLITS", "Corpus", "Sentence",
     "all_sentences", "corpus_stats", "load_corpus", "load_corpus_file", "load_instruction_file",
     "load_unrelated", "max_jaccard", "normalise", "overlap_stats", "robot_types", "token_jaccard",
 ]
+
+__getattr__ = lazy_getattr(__name__, {name: "igprm.instructions.corpus" for name in _NAMES}, globals())
