@@ -89,6 +89,7 @@ class PathRefiner:
                                                                 quick=False)
         self._integral: np.ndarray | None = None
         self._low: np.ndarray | None = None
+        self._refined = 0                                          # paths shortcut or refined so far
         h, w = self.occupancy.shape
         self._top = np.array([w - 1e-9, h - 1e-9])               # the clip of points onto the map
         self._occ_flat = self.occupancy.ravel()                      # obstacle cells (bool weights count 1)
@@ -183,11 +184,11 @@ class PathRefiner:
     def _low_excess(self, cells: np.ndarray) -> np.ndarray:
         """float64 (K,): at the flat ``cells``, the lowest cost minus ``base`` over the 3 x 3
         cells around each (edges repeated; a cost map is needed). From a table of the whole
-        map built on first use, or, on maps above :data:`LAZY_TABLE_CELLS`, from the nine
+        map built on first use, or, where :meth:`_on_demand` says so, from the nine
         cells themselves (the same values: the minimum of stored values, then the same
         float64 arithmetic)."""
         assert self.cost is not None and self._coster is not None
-        if self.cost.size > LAZY_TABLE_CELLS:
+        if self._on_demand():
             h, w = self.cost.shape
             rows, cols = np.divmod(cells, w)
             low = None
@@ -217,6 +218,7 @@ class PathRefiner:
 
     def _shortcut(self, path: Any) -> tuple[np.ndarray, float, float]:
         """(:meth:`shortcut`'s path, the input's cost, the shortcut path's cost)."""
+        self._refined += 1
         pts = dedupe_path(_as_path(path))
         if len(pts) < 2:
             return pts, 0.0, 0.0
@@ -389,11 +391,11 @@ class PathRefiner:
     def _near_walls(self, points: np.ndarray, clearance: float) -> np.ndarray:
         """bool (K,): points whose cell has an obstacle cell within ``ceil(clearance) + 1``
         cells (chessboard; a candidate flag only, :meth:`_nearest_obstacle` measures
-        exactly), from a summed-area table of the occupancy built once per refiner, or, on
-        maps above :data:`LAZY_TABLE_CELLS`, from the cells of each point's window."""
+        exactly), from a summed-area table of the occupancy built once per refiner, or, where
+        :meth:`_on_demand` says so, from the cells of each point's window."""
         h, w = self.occupancy.shape
         r = int(np.ceil(clearance)) + 1
-        if self.occupancy.size > LAZY_TABLE_CELLS:
+        if self._on_demand():
             col = np.clip(points[:, 0].astype(np.intp), 0, w - 1)
             row = np.clip(points[:, 1].astype(np.intp), 0, h - 1)
             flat = self.occupancy.ravel()
@@ -475,6 +477,13 @@ class PathRefiner:
             new[first[kk[ok]]], new[first[kk[ok]] + 1] = q[ok], s[ok]
             out = new
         return dedupe_path(out)
+
+    def _on_demand(self) -> bool:
+        """Whether the refinement reads the cells it needs instead of whole-map tables: on
+        maps above :data:`LAZY_TABLE_CELLS`, and during a refiner's first path (a one-shot
+        plan then builds no table; one Willow path: 13 ms against 30 ms with the tables,
+        and 7-8 ms per later path with them)."""
+        return self.occupancy.size > LAZY_TABLE_CELLS or self._refined < 2
 
     def refine(self, path: Any, *, smooth: bool = True, clearance: float = DEFAULT_CLEARANCE) -> np.ndarray:
         """Shortcut ``path`` (float (N, 2) pixel points, free under the exact test) and, with
