@@ -54,19 +54,22 @@ def lexicon() -> dict[str, Entry]:
                            f"tools/build_lexicon.py") from None
 
 
-def _word_list(name: str, what: str) -> frozenset[str]:
-    """The words of a shipped gzip word list, one a line; :class:`LexiconError` naming
-    ``what`` when it cannot be read."""
+def _words(name: str, what: str) -> list[str]:
+    """The words of a shipped gzip word list (one a line, no inner spaces);
+    :class:`LexiconError` naming ``what`` when it cannot be read."""
     try:
         text = gzip.decompress(_data(name).read_bytes()).decode("utf-8")
     except (OSError, ValueError) as exc:
         raise LexiconError(f"reading {what} unreadable ({exc}); rebuild it with "
                            f"tools/build_lexicon.py") from None
-    # the lines as a text-mode file reads them, stripped, without empty ones; str.strip
-    # mapped in C (a fresh plan reads 114,000 words: 120 -> 50 ms here)
-    words = set(map(str.strip, text.replace("\r\n", "\n").replace("\r", "\n").split("\n")))
-    words.discard("")
-    return frozenset(words)
+    # split on whitespace in C: the lines, stripped, without empty ones (a fresh plan reads
+    # 114,000 words: 120 -> 50 -> 20 ms here)
+    return text.split()
+
+
+def _word_list(name: str, what: str) -> frozenset[str]:
+    """The words of a shipped gzip word list as a set (see :func:`_words`)."""
+    return frozenset(_words(name, what))
 
 
 @lru_cache(maxsize=1)
@@ -75,7 +78,7 @@ def known_words() -> frozenset[str]:
     SCOWL's American and British English lists (Debian ``wamerican``/``wbritish``; their
     inflections and interjections, which WordNet lacks: "hurray", "fats"), read once. A
     token in it is never typo-corrected, so a real word never becomes a field word."""
-    return _word_list("known_words.txt.gz", "word list") | _word_list("scowl_words.txt.gz", "SCOWL word list")
+    return frozenset(_words("known_words.txt.gz", "word list") + _words("scowl_words.txt.gz", "SCOWL word list"))
 
 
 @lru_cache(maxsize=1)
