@@ -44,8 +44,7 @@ def dumps(value: Any) -> str:
 
 @dataclass(frozen=True)
 class Prepared:
-    """A cached roadmap (:class:`~igprm.dropin.MapRoadmap`), its drawing (:func:`roadmap_json`)
-    and the lock its queries take (they fill the roadmap's lazy lookup tables).
+    """A cached roadmap (:class:`~igprm.dropin.MapRoadmap`) and its drawing (:func:`roadmap_json`).
 
     The drawing is most of what a roadmap weighs in JSON (about 80 kB at 300 nodes) and the
     same for every query of the roadmap, so answers carry only a reference to it
@@ -56,7 +55,6 @@ class Prepared:
 
     roadmap: Any
     drawing: dict[str, Any]
-    lock: threading.Lock = field(default_factory=threading.Lock, compare=False, repr=False)
     drawing_id: str = field(init=False, compare=False)
     drawing_text: bytes = field(init=False, compare=False, repr=False)
     reference: dict[str, Any] = field(init=False, compare=False, repr=False)
@@ -157,6 +155,12 @@ class PlanEngine:
         #: result's drawing stays available while the result does).
         self.drawings: LRUStore[str, bytes] = LRUStore(settings.result_cache)
         self._model_lock = threading.Lock()
+        #: Held by every query and its result JSON. Queries fill their roadmap's lazy lookup
+        #: tables, and they are short, GIL-bound numpy work: run side by side in worker
+        #: threads they only take turns with the interpreter lock, at a cost (4 threads on
+        #: the load test's queries: 7.7-8.0 ms of CPU per query side by side, 6.4-6.8 ms one
+        #: at a time). Roadmap builds (model inference, sampling) run outside it.
+        self._query_lock = threading.Lock()
         self._warm: set[str] = set()
 
     # ------------------------------------------------------------------ models
@@ -295,11 +299,12 @@ class PlanEngine:
                                                   query.regions, query.regions_id, query.max_speed)
         except RefusedInstructionError as exc:  # the gate's refusal
             raise self._refusal(exc, text, index) from None
-        with prepared.lock:
+        with self._query_lock:
             result = prepared.roadmap.query(start, goal, pixels=True)
-        stored = self.results.add(entry.id, text, model_name, result)
+            stored = self.results.add(entry.id, text, model_name, result)
+            out = result_json(stored, hit=hit, prepare_ms=prep_ms)
         self.drawings.put(prepared.drawing_id, prepared.drawing_text)
-        return result_json(stored, hit=hit, prepare_ms=prep_ms), prepared
+        return out, prepared
 
 
 def _thin(n: int, limit: int, seed: int = 0) -> np.ndarray:
