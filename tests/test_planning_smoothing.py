@@ -281,15 +281,14 @@ def test_refinement_reading_cells_on_demand_equals_the_whole_map_tables(case, cl
     import igprm.planning.smoothing as smoothing
 
     occ, cost, path = case
-    warm = PathRefiner(occ, cost)
-    warm.refine(path, smooth=True, clearance=clearance)             # its first path reads cells
-    tables = warm.refine(path, smooth=True, clearance=clearance)
-    assert cost is None or warm._low is not None
+    table = PathRefiner(occ, cost)
+    tables = table.refine(path, smooth=True, clearance=clearance)
+    assert cost is None or table._low is not None
     with pytest.MonkeyPatch.context() as m:
         m.setattr(smoothing, "LAZY_TABLE_CELLS", 0)
         refiner = PathRefiner(occ, cost)
         lazy = refiner.refine(path, smooth=True, clearance=clearance)
-        assert refiner._low is None and refiner._integral is None
+        assert refiner._low is None and not refiner._near
     np.testing.assert_array_equal(lazy, tables)
 
 
@@ -305,9 +304,8 @@ def test_near_wall_flags_and_cost_bounds_read_on_demand_equal_the_tables(occ, se
     points = rng.random((50, 2)) * [w, h]
     cells = rng.integers(0, h * w, 50)
     table = PathRefiner(occ, cost)
-    table._refined = 2                                              # past its first path: tables
     want = table._near_walls(points, clearance), table._low_excess(cells)
-    assert table._low is not None and table._integral is not None
+    assert table._low is not None and table._near
     with pytest.MonkeyPatch.context() as m:
         m.setattr(smoothing, "LAZY_TABLE_CELLS", 0)
         lazy = PathRefiner(occ, cost)

@@ -87,9 +87,8 @@ class PathRefiner:
         self.maps = exact_maps(self.occupancy)
         self._coster = None if self.cost is None else edge_cost(self.cost, floor=self.floor, step=self.step,
                                                                 quick=False)
-        self._integral: np.ndarray | None = None
+        self._near: dict[int, np.ndarray] = {}          # reach (cells) -> obstacles dilated by it
         self._low: np.ndarray | None = None
-        self._refined = 0                                          # paths shortcut or refined so far
         h, w = self.occupancy.shape
         self._top = np.array([w - 1e-9, h - 1e-9])               # the clip of points onto the map
         self._occ_flat = self.occupancy.ravel()                      # obstacle cells (bool weights count 1)
@@ -202,9 +201,8 @@ class PathRefiner:
         if self._low is None:
             from igprm.planning.raster import min3
 
-            low = min3(self.cost).astype(np.float64).ravel()     # exact: the minimum of stored values
-            self._low = np.maximum(low - self._coster.base, 0.0)
-        return self._low[cells]
+            self._low = min3(self.cost).ravel()              # exact: the minimum of stored values
+        return np.maximum(self._low[cells].astype(np.float64) - self._coster.base, 0.0)
 
     def cost_of(self, path: Any) -> float:
         """The path's cost: the summed weights of its segments."""
@@ -218,7 +216,6 @@ class PathRefiner:
 
     def _shortcut(self, path: Any) -> tuple[np.ndarray, float, float]:
         """(:meth:`shortcut`'s path, the input's cost, the shortcut path's cost)."""
-        self._refined += 1
         pts = dedupe_path(_as_path(path))
         if len(pts) < 2:
             return pts, 0.0, 0.0
@@ -391,8 +388,8 @@ class PathRefiner:
     def _near_walls(self, points: np.ndarray, clearance: float) -> np.ndarray:
         """bool (K,): points whose cell has an obstacle cell within ``ceil(clearance) + 1``
         cells (chessboard; a candidate flag only, :meth:`_nearest_obstacle` measures
-        exactly), from a summed-area table of the occupancy built once per refiner, or, where
-        :meth:`_on_demand` says so, from the cells of each point's window."""
+        exactly), from the occupancy dilated by that many cells (built once per refiner and
+        reach), or, where :meth:`_on_demand` says so, from the cells of each point's window."""
         h, w = self.occupancy.shape
         r = int(np.ceil(clearance)) + 1
         if self._on_demand():
@@ -405,16 +402,17 @@ class PathRefiner:
                 for dc in range(-r, r + 1):
                     near |= flat[rr + np.clip(col + dc, 0, w - 1)]
             return near
-        if self._integral is None:
-            table = np.zeros((self.occupancy.shape[0] + 1, self.occupancy.shape[1] + 1), dtype=np.int32)
-            np.cumsum(np.cumsum(self.occupancy, axis=0, dtype=np.int32), axis=1, out=table[1:, 1:])
-            self._integral = table
+        near = self._near.get(r)
+        if near is None:
+            from igprm.planning.raster import dilate3
+
+            near = self.occupancy
+            for _ in range(r):                               # r 3 x 3 dilations: the (2r+1)^2 box
+                near = dilate3(near)
+            self._near[r] = near
         col = np.clip(points[:, 0].astype(np.intp), 0, w - 1)
         row = np.clip(points[:, 1].astype(np.intp), 0, h - 1)
-        r0, r1 = np.maximum(row - r, 0), np.minimum(row + r + 1, h)
-        c0, c1 = np.maximum(col - r, 0), np.minimum(col + r + 1, w)
-        t = self._integral
-        return (t[r1, c1] - t[r0, c1] - t[r1, c0] + t[r0, c0]) > 0
+        return near[row, col]
 
     def _bend(self, pts: np.ndarray, clearance: float, room: list[float] | None = None) -> np.ndarray:
         """Segments that pass closer than ``clearance`` px to an obstacle get one new
@@ -479,11 +477,10 @@ class PathRefiner:
         return dedupe_path(out)
 
     def _on_demand(self) -> bool:
-        """Whether the refinement reads the cells it needs instead of whole-map tables: on
-        maps above :data:`LAZY_TABLE_CELLS`, and during a refiner's first path (a one-shot
-        plan then builds no table; one Willow path: 13 ms against 30 ms with the tables,
-        and 7-8 ms per later path with them)."""
-        return self.occupancy.size > LAZY_TABLE_CELLS or self._refined < 2
+        """Whether the refinement reads the cells it needs instead of whole-map tables (on
+        maps above :data:`LAZY_TABLE_CELLS`; on Willow's 1.1 Mpx the two tables take about
+        4 ms to build and a path 7-8 ms with them, 10-11 ms without)."""
+        return self.occupancy.size > LAZY_TABLE_CELLS
 
     def refine(self, path: Any, *, smooth: bool = True, clearance: float = DEFAULT_CLEARANCE) -> np.ndarray:
         """Shortcut ``path`` (float (N, 2) pixel points, free under the exact test) and, with
