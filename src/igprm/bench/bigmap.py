@@ -154,7 +154,7 @@ def replanning(spec: dict[str, Any], prepared: Any) -> dict[str, Any]:
     cells = np.argwhere(labels == biggest)
     rng = np.random.default_rng(0)
     pairs = cells[rng.integers(len(cells), size=(int(spec["queries"]), 2))]
-    times, refined, found = [], [], 0
+    times, refined, found, found_runs = [], [], 0, []
     load_before = [round(v, 2) for v in os.getloadavg()]
     # The raw roadmap path and the refined one, on the prepared map as plan_on_map returned
     # it (its tables built on first use, such as the refiner's, kept: they belong to the map).
@@ -167,6 +167,7 @@ def replanning(spec: dict[str, Any], prepared: Any) -> dict[str, Any]:
         res = prepared.query(s, g, pixels=True)
         times.append((time.perf_counter() - t) * 1e3)
         found += bool(res.success)
+        found_runs.append(bool(res.success))
         if refine is not None:
             prepared.refine = True
             t = time.perf_counter()
@@ -198,7 +199,7 @@ def replanning(spec: dict[str, Any], prepared: Any) -> dict[str, Any]:
                                              regions) if regions is not None else ([], {}))
     dijkstra = _dijkstra_ms(loaded.occupancy, pairs[0][0])
     return {"queries": len(times), "query_ms": float(np.median(times)), "query_ms_max": float(np.max(times)),
-            "query_found": found / max(len(times), 1),
+            "query_found": found / max(len(times), 1), "query_found_runs": found_runs,
             "query_refined_ms": float(np.median(refined)) if refined else None,
             "query_refined_ms_max": float(np.max(refined)) if refined else None,
             "query_ms_runs": [round(v, 2) for v in times], "query_refined_ms_runs": [round(v, 2) for v in refined],
