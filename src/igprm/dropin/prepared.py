@@ -347,13 +347,23 @@ class MapRoadmap:
         bound = self.constraints
         return bound.exempt if bound is not None and bound.exact else None
 
+    def _edge_rule(self, cost_orig: np.ndarray | None) -> Any:
+        """edge_weights' rule on the original-resolution cost map, prepared once per map (the
+        refiner shares it), or None without a cost map."""
+        if cost_orig is None:
+            return None
+        if self._orig_edge is None:
+            self._orig_edge = edge_cost(cost_orig, floor=DEFAULT_FLOOR, quick=False)
+        return self._orig_edge
+
     def _refined(self, path: np.ndarray, cost_orig: np.ndarray | None) -> np.ndarray:
         """``path`` shortcut and smoothed on the original map under the same cost rule
         (:class:`igprm.planning.smoothing.PathRefiner`, prepared once per map)."""
         if self._refiner is None:
             from igprm.planning.smoothing import PathRefiner
 
-            self._refiner = PathRefiner(self.grid.occupancy, cost_orig, floor=DEFAULT_FLOOR)
+            self._refiner = PathRefiner(self.grid.occupancy, cost_orig, floor=DEFAULT_FLOOR,
+                                        edge_rule=self._edge_rule(cost_orig))
         return self._refiner.refine(path, smooth=True)
 
     def _success(self, path: np.ndarray, s: np.ndarray, g: np.ndarray, coords: str, plan: PlanResult,
@@ -365,9 +375,7 @@ class MapRoadmap:
         if cost_orig is None:
             cost = length
         else:
-            if self._orig_edge is None:    # edge_weights' rule, prepared once per map
-                self._orig_edge = edge_cost(cost_orig, floor=DEFAULT_FLOOR, quick=False)
-            cost = float(self._orig_edge.weights(path[:-1], path[1:]).sum()) * self.grid.resolution
+            cost = float(self._edge_rule(cost_orig).weights(path[:-1], path[1:]).sum()) * self.grid.resolution
         msg = f"path found: {len(path)} points, {length:.2f} m"
         if self.roadmap is not None and plan.planner == "astar":
             msg += f", joined along the working grid (the {self.roadmap.n_nodes}-node roadmap did not join them)"

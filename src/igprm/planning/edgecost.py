@@ -215,7 +215,7 @@ class EdgeCost:
     """A cost map prepared for the IG-PRM edge rule (see :func:`edge_cost`).
 
     Attributes:
-        flat: float64 (H * W,) the cost map, row-major.
+        flat: (H * W,) the cost map, row-major: float32 for a float32 map, else float64.
         shape: (H, W).
         base: the lowest cost on the map.
         floor, step: the rule's parameters.
@@ -240,7 +240,7 @@ class EdgeCost:
 
     def extra(self, parts: Pieces) -> np.ndarray:
         """float64 (E,): the cell charges ``sum (cost - base) * max(len, step)`` per segment."""
-        charge = self.flat.take(parts.cells)
+        charge = self.flat.take(parts.cells).astype(np.float64, copy=False)
         charge -= self.base
         charge *= np.maximum(parts.length, self.step)
         if parts.keep is not None:
@@ -287,7 +287,9 @@ def edge_cost(cost: np.ndarray, *, floor: float = DEFAULT_FLOOR, step: float = D
     bool (H, W) ``occupancy`` the table also keeps away from its obstacles, so that it can
     accept segments as collision-free too (:func:`igprm.planning.roadmap.free_and_weights`).
     """
-    flat = np.ascontiguousarray(cost, dtype=np.float64).ravel()
+    # float32 maps (every predicted one) are kept as they are: the charges convert what they
+    # read, so the sums are those of a float64 copy, without the copy (0.14 GB at 17.6 Mpx)
+    flat = np.ascontiguousarray(cost, dtype=np.float32 if cost.dtype == np.float32 else np.float64).ravel()
     h, w = cost.shape
     base = float(flat.min()) if len(flat) else 0.0
     clearance = None

@@ -44,7 +44,7 @@ import numpy as np
 from igprm.costmap import check_cost_map
 from igprm.errors import ParameterError
 from igprm.planning.collision import as_occupancy, check_point, exact_free
-from igprm.planning.edgecost import DEFAULT_FLOOR, DEFAULT_STEP, check_floor_step, edge_cost, pieces
+from igprm.planning.edgecost import DEFAULT_FLOOR, DEFAULT_STEP, EdgeCost, check_floor_step, edge_cost, pieces
 from igprm.planning.gridgraph import dedupe_path, exact_maps
 
 log = logging.getLogger(__name__)
@@ -80,13 +80,18 @@ class PathRefiner:
     array; no distance transform, so preparing a 1 Mpx map takes a few ms)."""
 
     def __init__(self, occupancy: Any, cost: Any = None, *, floor: float = DEFAULT_FLOOR,
-                 step: float = DEFAULT_STEP) -> None:
+                 step: float = DEFAULT_STEP, edge_rule: EdgeCost | None = None) -> None:
         self.occupancy = as_occupancy(occupancy)
         self.cost = None if cost is None else check_cost_map(cost, self.occupancy.shape)
         self.floor, self.step = check_floor_step(floor, step)
         self.maps = exact_maps(self.occupancy)
-        self._coster = None if self.cost is None else edge_cost(self.cost, floor=self.floor, step=self.step,
-                                                                quick=False)
+        if edge_rule is not None and (self.cost is None or edge_rule.shape != self.cost.shape
+                                      or (edge_rule.floor, edge_rule.step) != (self.floor, self.step)):
+            raise ParameterError("edge_rule must be edge_cost(cost, floor=floor, step=step) of the same cost map")
+        # ``edge_rule``: the caller's edge_cost(cost, floor, step, quick=False) of this cost map,
+        # shared instead of a second float64 copy (0.14 GB on a 17.6 Mpx map)
+        self._coster = None if self.cost is None else (
+            edge_rule if edge_rule is not None else edge_cost(self.cost, floor=self.floor, step=self.step, quick=False))
         self._near: dict[int, np.ndarray] = {}          # reach (cells) -> obstacles dilated by it
         self._low: np.ndarray | None = None
         h, w = self.occupancy.shape
