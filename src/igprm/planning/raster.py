@@ -27,6 +27,12 @@ def _use_ndimage(shape: tuple[int, ...]) -> bool:
     return "scipy.ndimage" in sys.modules or int(np.prod(shape)) > NUMPY_MAX_CELLS
 
 
+def point_cells(points: np.ndarray, width: int) -> np.ndarray:
+    """intp (N,): the flat index ``row * width + col`` of the cell holding each pixel point
+    (x, y) of ``points`` (float (N, 2), on the map)."""
+    return points[:, 1].astype(np.intp) * width + points[:, 0].astype(np.intp)
+
+
 def dilate3(mask: np.ndarray) -> np.ndarray:
     """bool (H, W): True where ``mask`` has a True cell among the 3 x 3 around (outside the
     map counts False); ``ndimage.maximum_filter(mask, size=3, mode="constant")``."""

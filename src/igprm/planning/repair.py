@@ -27,7 +27,8 @@ traced back to their two nodes. The search runs in rounds of growing reach R (3 
 spacings, then doubled): a round searches only the cells within 2R of the components not
 yet joined to their region's main component (the one with most nodes) and takes the
 bridges of length up to R, which are exactly those of one search over whole regions
-(tested); on a 16x-area building the first round covers 7 % of the map (1.4 s -> 0.4 s). The traced chain (node, cell centres, node) is valid by
+(tested); on a 16x-area building the first round covers 7 % of the map (1.4 s -> 0.4 s).
+The traced chain (node, cell centres, node) is valid by
 construction (every move stays inside free cells of the region); it is shortened greedily to
 the farthest chain point each waypoint sees (exact checks of
 :func:`igprm.planning.roadmap.free_and_weights`, peak below the level) and its inner
@@ -47,7 +48,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
 from igprm.planning.gridgraph import grid_edges
-from igprm.planning.raster import label4
+from igprm.planning.raster import dilate3, label4, point_cells
 
 log = logging.getLogger(__name__)
 
@@ -163,19 +164,10 @@ def _near_cells(cells: np.ndarray, reach: float, shape: tuple[int, int]) -> np.n
     the two rings of blocks around them."""
     h, w = shape
     size = max(int(np.ceil(reach)), 1)
-    bh, bw = -(-h // size), -(-w // size)
-    marked = np.zeros((bh + 4, bw + 4), dtype=bool)
+    marked = np.zeros((-(-h // size), -(-w // size)), dtype=bool)
     rows, cols = np.divmod(cells, w)
-    marked[rows // size + 2, cols // size + 2] = True
-    grown = marked.copy()
-    for shift in (1, 2):                               # two blocks each way: >= 2 * reach px
-        grown[shift:, :] |= marked[:-shift, :]
-        grown[:-shift, :] |= marked[shift:, :]
-    marked = grown.copy()
-    for shift in (1, 2):
-        grown[:, shift:] |= marked[:, :-shift]
-        grown[:, :-shift] |= marked[:, shift:]
-    blocks = grown[2:-2, 2:-2]
+    marked[rows // size, cols // size] = True
+    blocks = dilate3(dilate3(marked))                  # two blocks each way: >= 2 * reach px
     return np.repeat(np.repeat(blocks, size, axis=0), size, axis=1)[:h, :w]
 
 
@@ -255,7 +247,7 @@ def find_bridges(points: np.ndarray, edges: np.ndarray, peaks: np.ndarray, occup
     empty = Bridges(np.zeros((0, 2)), np.zeros((0, 2), dtype=np.intp), np.zeros(0), np.zeros(0), 0)
     n = len(points)
     mask = ~occupancy if (level is None or cost is None) else (~occupancy & (cost < level))
-    cells = (points[:, 1].astype(np.intp) * w + points[:, 0].astype(np.intp))
+    cells = point_cells(points, w)
     inside = mask.ravel()[cells]
     if inside.sum() < 2:
         return empty
@@ -348,7 +340,7 @@ def join_by_grid(point: np.ndarray, points: np.ndarray, occupancy: np.ndarray, c
     region) to a cell holding a node, shortened like a bridge. None when neither holds one."""
     h, w = occupancy.shape
     cell = int(point[1]) * w + int(point[0])
-    cells = points[:, 1].astype(np.intp) * w + points[:, 0].astype(np.intp)
+    cells = point_cells(points, w)
     levels: list[float | None] = [None]
     if cost is not None and cost.ravel()[cell] < REPAIR_LEVEL:
         levels.insert(0, REPAIR_LEVEL)

@@ -37,6 +37,7 @@ from igprm.planning.edgecost import DEFAULT_FLOOR, DEFAULT_STEP, EdgeCost, check
 from igprm.planning.policy import check_policy as check_policy  # importable from here too
 from igprm.planning.policy import policy_cost_map
 from igprm.planning.result import PlanResult
+from igprm.planning.raster import point_cells
 from igprm.planning.repair import REPAIR_LEVEL, Join, find_bridges, join_by_grid, safe_drops
 
 #: The repair passes of an IG-PRM roadmap (cost levels; None would add a free-space pass):
@@ -435,7 +436,7 @@ def _repair(occ: np.ndarray, cost: np.ndarray | None, maps: CollisionMaps, coste
         # flat space (largest clearance to obstacles and costlier cells), then busiest, and
         # only where that splits no component (safe_drops).
         deg = np.bincount(edges.ravel(), minlength=len(points)).astype(np.float64)
-        cells = points[:n, 1].astype(np.intp) * occ.shape[1] + points[:n, 0].astype(np.intp)
+        cells = point_cells(points[:n], occ.shape[1])
         depth = np.minimum(np.asarray(coster.clearance, dtype=np.float64).ravel()[cells], 1e6)
         bridged = np.concatenate(protected)
         depth[bridged[bridged < n]] = -1.0
@@ -443,8 +444,7 @@ def _repair(occ: np.ndarray, cost: np.ndarray | None, maps: CollisionMaps, coste
         order = order[depth[order] >= 0]
         cheap = None
         if cost is not None:
-            inside = (cost.ravel() < REPAIR_LEVEL)[points[:, 1].astype(np.intp) * occ.shape[1]
-                                                   + points[:, 0].astype(np.intp)]
+            inside = (cost.ravel() < REPAIR_LEVEL)[point_cells(points, occ.shape[1])]
             cheap = (peaks < REPAIR_LEVEL) & inside[edges[:, 0]] & inside[edges[:, 1]]
         drop = safe_drops(len(points), edges, cheap, order, added)
         keep = np.ones(len(points), dtype=bool)
@@ -606,8 +606,7 @@ def derive_roadmap(base: Roadmap, occupancy: np.ndarray, cost: np.ndarray) -> Ro
         a = np.flatnonzero(again)
         ok[a], weights[a], peaks[a] = free_and_weights(occ, maps, coster, points[edges[a, 0]], points[edges[a, 1]],
                                                        peaks=True)
-    cells = points[:, 1].astype(np.intp) * occ.shape[1] + points[:, 0].astype(np.intp)
-    alive = ~occ.ravel()[cells]
+    alive = ~occ.ravel()[point_cells(points, occ.shape[1])]
     ok &= alive[edges[:, 0]] & alive[edges[:, 1]]
     remap = np.cumsum(alive) - 1
     points, edges, weights, peaks = points[alive], remap[edges[ok]], weights[ok], peaks[ok]
