@@ -193,15 +193,8 @@ class PathRefiner:
         float64 arithmetic)."""
         assert self.cost is not None and self._coster is not None
         if self._on_demand():
-            h, w = self.cost.shape
-            rows, cols = np.divmod(cells, w)
-            low = None
-            for dr in (-1, 0, 1):
-                r = np.clip(rows + dr, 0, h - 1) * w
-                for dc in (-1, 0, 1):
-                    v = self.cost.ravel()[r + np.clip(cols + dc, 0, w - 1)]
-                    low = v if low is None else np.minimum(low, v)
-            assert low is not None
+            rows, cols = np.divmod(cells, self.cost.shape[1])
+            low = _window(self.cost, rows, cols, 1, np.minimum)
             return np.maximum(low.astype(np.float64) - self._coster.base, 0.0)
         if self._low is None:
             from igprm.planning.raster import min3
@@ -397,16 +390,10 @@ class PathRefiner:
         reach), or, where :meth:`_on_demand` says so, from the cells of each point's window."""
         h, w = self.occupancy.shape
         r = int(np.ceil(clearance)) + 1
+        col = np.clip(points[:, 0].astype(np.intp), 0, w - 1)
+        row = np.clip(points[:, 1].astype(np.intp), 0, h - 1)
         if self._on_demand():
-            col = np.clip(points[:, 0].astype(np.intp), 0, w - 1)
-            row = np.clip(points[:, 1].astype(np.intp), 0, h - 1)
-            flat = self.occupancy.ravel()
-            near = np.zeros(len(points), dtype=bool)
-            for dr in range(-r, r + 1):
-                rr = np.clip(row + dr, 0, h - 1) * w
-                for dc in range(-r, r + 1):
-                    near |= flat[rr + np.clip(col + dc, 0, w - 1)]
-            return near
+            return _window(self.occupancy, row, col, r, np.logical_or)
         near = self._near.get(r)
         if near is None:
             from igprm.planning.raster import dilate3
@@ -415,8 +402,6 @@ class PathRefiner:
             for _ in range(r):                               # r 3 x 3 dilations: the (2r+1)^2 box
                 near = dilate3(near)
             self._near[r] = near
-        col = np.clip(points[:, 0].astype(np.intp), 0, w - 1)
-        row = np.clip(points[:, 1].astype(np.intp), 0, h - 1)
         return near[row, col]
 
     def _bend(self, pts: np.ndarray, clearance: float, room: list[float] | None = None) -> np.ndarray:
@@ -508,6 +493,22 @@ class PathRefiner:
                 pts = short
         log.debug("refined a %d-point path to %d points (smooth=%s)", len(path), len(pts), smooth)
         return pts
+
+
+def _window(values: np.ndarray, rows: np.ndarray, cols: np.ndarray, r: int, reduce: Any) -> np.ndarray:
+    """(K,): ``reduce`` (a binary ufunc: ``np.minimum``, ``np.logical_or``) of the cells of
+    ``values`` (H, W) in the (2r + 1)^2 window around each cell (``rows``, ``cols``), edges
+    repeated (so an "any" sees the window clipped to the map)."""
+    h, w = values.shape
+    flat = values.ravel()
+    out = None
+    for dr in range(-r, r + 1):
+        at = np.clip(rows + dr, 0, h - 1) * w
+        for dc in range(-r, r + 1):
+            v = flat[at + np.clip(cols + dc, 0, w - 1)]
+            out = v if out is None else reduce(out, v)
+    assert out is not None
+    return out
 
 
 def _spend(ok: np.ndarray, rise: np.ndarray, room: list[float]) -> np.ndarray:
