@@ -54,6 +54,15 @@ class KeptStore(Generic[T]):
                 _, (_, dropped) = self._items.popitem(last=False)
                 self._held -= dropped
 
+    def get_or_compute(self, key: bytes, compute: Callable[[], T]) -> T:
+        """The value kept under ``key``, or ``compute()``'s, kept. Two threads missing the
+        same key may both compute it (the same value); the store is not locked meanwhile."""
+        found = self.get(key)
+        if found is None:
+            found = compute()
+            self.put(key, found)
+        return found
+
     def clear(self) -> None:
         """Drop every kept value."""
         with self._lock:

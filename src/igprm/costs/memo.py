@@ -12,14 +12,11 @@ a fresh process computes (tested). Networks without a fingerprint are not rememb
 
 from __future__ import annotations
 
-import logging
 from typing import Any, Callable
 
 import numpy as np
 
 from igprm.kept import KeptStore, content_key
-
-logger = logging.getLogger(__name__)
 
 #: Bytes of cost maps kept in all (a Willow-size working map at 0.1 m/px is 1.1 MB).
 MEMO_BYTES = 256 * 2**20
@@ -43,15 +40,12 @@ def remembered(key: bytes | None, compute: Callable[[], np.ndarray]) -> np.ndarr
     Returns a copy the caller may change."""
     if key is None:
         return compute()
-    hit = _kept.get(key)
-    if hit is not None:
-        logger.debug("cost map re-used (same network input on this map)")
-        return hit.copy()
-    out = compute()
-    kept = np.array(out, copy=True)
-    kept.flags.writeable = False
-    _kept.put(key, kept)
-    return out
+    return _kept.get_or_compute(key, lambda: _read_only(compute())).copy()
+
+
+def _read_only(values: np.ndarray) -> np.ndarray:
+    values.flags.writeable = False
+    return values
 
 
 def forget() -> None:

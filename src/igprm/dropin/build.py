@@ -70,13 +70,8 @@ def kept_roadmap(occupancy: np.ndarray, cost: np.ndarray | None, *, nodes: int, 
         return build_roadmap(occupancy, cost, nodes=nodes, policy=policy, seed=seed, k=k)
     key = content_key("roadmap", np.asarray(occupancy, dtype=bool), None if cost is None else np.asarray(cost),
                       nodes, policy, seed, k)
-    found = _roadmaps.get(key)
-    if found is not None:
-        logger.debug("roadmap re-used (same occupancy, cost and settings)")
-        return found
-    roadmap = build_roadmap(occupancy, cost, nodes=nodes, policy=policy, seed=seed, k=k)
-    _roadmaps.put(key, roadmap)
-    return roadmap
+    return _roadmaps.get_or_compute(
+        key, lambda: build_roadmap(occupancy, cost, nodes=nodes, policy=policy, seed=seed, k=k))
 
 
 def kept_derived(base: Roadmap, occupancy: np.ndarray, cost: np.ndarray) -> Roadmap:
@@ -84,12 +79,7 @@ def kept_derived(base: Roadmap, occupancy: np.ndarray, cost: np.ndarray) -> Road
     ``occupancy`` and ``cost``, kept like :func:`kept_roadmap`."""
     key = content_key("derived", base.points, base.edges, base.weights, np.asarray(occupancy, dtype=bool),
                       np.asarray(cost))
-    found = _roadmaps.get(key)
-    if found is not None:
-        return found
-    roadmap = derive_roadmap(base, occupancy, cost)
-    _roadmaps.put(key, roadmap)
-    return roadmap
+    return _roadmaps.get_or_compute(key, lambda: derive_roadmap(base, occupancy, cost))
 
 
 def forget_roadmaps() -> None:
@@ -253,15 +243,15 @@ def prepare(grid: Grid, kind: str, label: str, instruction: str | None, *, model
     free = int(plan_working.free.sum())
     if free == 0:
         raise MapError(f"{label} has no free cell at the working scale {working.resolution:g} m/px")
-    density = opts.density
-    if density is None and bound is not None and bound.exact:
-        density = KEPT_NODE_DENSITY  # around a band or a dilated region: narrow passages, denser (docs/dropin.md)
+    # around a band or a dilated region (clearance, margins): narrow passages, denser (docs/dropin.md)
+    denser = opts.density is None and bound is not None and bound.exact
+    density = KEPT_NODE_DENSITY if denser else opts.density
     n = node_count(free, density, resolution=plan_working.resolution) if opts.nodes is None else opts.nodes
     roadmap = None
     if opts.planner != "astar":
         policy = check_policy(opts.planner)
         local = plan_working is not working or work_cost is not predicted   # places blocked, zones costlier
-        if policy == "igprm" and predicted is not None and local and density == opts.density:
+        if policy == "igprm" and predicted is not None and local and not denser:
             # The reading's own roadmap, carried over to the places and zones (docs/dropin.md).
             n_map = node_count(int(working.free.sum()), density, resolution=working.resolution) \
                 if opts.nodes is None else opts.nodes
