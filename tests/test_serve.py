@@ -243,12 +243,18 @@ def test_the_reading_is_the_same_through_python_and_the_web_api(client: TestClie
     assert r["interpretation"]["reading"] == r["reading"] == json.loads(json.dumps(read(text).to_dict()))
 
 
+def _west_east(clear: np.ndarray) -> tuple[list[float], list[float]]:
+    """Pixel centres of the westmost and eastmost True cells of ``clear`` (bool (H, W)): a
+    start and goal far apart in open space."""
+    rows, cols = np.nonzero(clear)
+    return ([float(cols.min()) + 0.5, float(rows[cols.argmin()]) + 0.5],
+            [float(cols.max()) + 0.5, float(rows[cols.argmax()]) + 0.5])
+
+
 def test_plan_on_a_bundled_building_map_with_the_indoor_model(client: TestClient) -> None:
     grid = load_map(bundled_map_path(CORRIDOR))
     clear = ndimage.distance_transform_edt(grid.free) > 4
-    rows, cols = np.nonzero(clear)
-    start = [float(cols.min()) + 0.5, float(rows[cols.argmin()]) + 0.5]
-    goal = [float(cols.max()) + 0.5, float(rows[cols.argmax()]) + 0.5]
+    start, goal = _west_east(clear)
     res = client.post("/api/plan", json={"map": CORRIDOR, "start": start, "goal": goal, "model": "indoor",
                                          "instruction": "Drive the AGV slowly and avoid every step on the floor."})
     assert res.status_code == 200, res.text
@@ -267,9 +273,7 @@ def test_a_building_map_plans_with_the_building_model_by_default_and_its_regions
     bundled = client.get("/api/maps/willow-full/regions").json()["region_sets"][0]
     rid, name = bundled["id"], bundled["names"][0]
     clear = ndimage.distance_transform_edt(grid.free) > 3
-    rows, cols = np.nonzero(clear)
-    start = [float(cols.min()) + 0.5, float(rows[cols.argmin()]) + 0.5]
-    goal = [float(cols.max()) + 0.5, float(rows[cols.argmax()]) + 0.5]
+    start, goal = _west_east(clear)
     res = client.post("/api/plan", json={"map": "willow-full", "start": start, "goal": goal, "regions": rid,
                                          "instruction": f"keep to the wide corridors and stay out of the {name}"})
     assert res.status_code == 200, res.text
@@ -643,9 +647,7 @@ def test_speed_mask_download_for_a_careful_sentence(client: TestClient, tmp_path
     assert plain["clearance_kept_m"] is None and plain["closest_m"] == {} and plain["constraints"] == []
     grid = load_map(bundled_map_path(CORRIDOR))   # 0.05 m/px: cells near walls exist
     d = obstacle_distance_m(grid.occupancy, grid.resolution)
-    rows, cols = np.nonzero(d > 0.5)
-    start = [float(cols.min()) + 0.5, float(rows[cols.argmin()]) + 0.5]
-    goal = [float(cols.max()) + 0.5, float(rows[cols.argmax()]) + 0.5]
+    start, goal = _west_east(d > 0.5)
     res = client.post("/api/plan", json={"map": CORRIDOR, "start": start, "goal": goal, "model": "building",
                                          "instruction": "go carefully"})
     assert res.status_code == 200, res.text

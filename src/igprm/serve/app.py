@@ -220,8 +220,7 @@ def create_app(settings: Settings | None = None, *, engine_factory: EngineFactor
         found = await blocking(region_sets.get, regions_id)
         grid = maps.get(found.map_id).grid()
         text = json.dumps(await blocking(found.regions.to_geojson, grid))
-        return Response(text, media_type="application/geo+json",
-                        headers={"Content-Disposition": f'attachment; filename="regions-{regions_id}.geojson"'})
+        return _attachment(text, "application/geo+json", f"regions-{regions_id}.geojson")
 
     @app.post("/api/plan")
     async def plan(body: PlanBody) -> Response:
@@ -253,30 +252,32 @@ def create_app(settings: Settings | None = None, *, engine_factory: EngineFactor
     @app.get("/api/results/{result_id}/path.yaml")
     async def result_path_yaml(result_id: str) -> Response:
         text = results.get(result_id).path_yaml()
-        return Response(text, media_type="application/yaml",
-                        headers={"Content-Disposition": f'attachment; filename="path-{result_id}.yaml"'})
+        return _attachment(text, "application/yaml", f"path-{result_id}.yaml")
 
     @app.get("/api/results/{result_id}/path.json")
     async def result_path_json(result_id: str) -> Response:
         text = results.get(result_id).path_json()
-        return Response(text, media_type="application/json",
-                        headers={"Content-Disposition": f'attachment; filename="path-{result_id}.json"'})
+        return _attachment(text, "application/json", f"path-{result_id}.json")
 
     @app.get("/api/results/{result_id}/nav2_mask.zip")
     async def result_mask(result_id: str) -> Response:
         stored = results.get(result_id)
         data = await blocking(stored.mask_zip)
-        return Response(data, media_type="application/zip",
-                        headers={"Content-Disposition": f'attachment; filename="nav2_mask-{result_id}.zip"'})
+        return _attachment(data, "application/zip", f"nav2_mask-{result_id}.zip")
 
     @app.get("/api/results/{result_id}/speed_mask.zip")
     async def result_speed_mask(result_id: str) -> Response:
         stored = results.get(result_id)
         data = await blocking(stored.speed_mask_zip)
-        return Response(data, media_type="application/zip",
-                        headers={"Content-Disposition": f'attachment; filename="speed_mask-{result_id}.zip"'})
+        return _attachment(data, "application/zip", f"speed_mask-{result_id}.zip")
 
     return app
+
+
+def _attachment(content: str | bytes, media_type: str, filename: str) -> Response:
+    """A download: ``content`` with its media type, saved by the browser as ``filename``."""
+    return Response(content, media_type=media_type,
+                    headers={"Content-Disposition": f'attachment; filename="{filename}"'})
 
 
 def _etag_matches(header: str | None, tag: str) -> bool:
