@@ -218,6 +218,18 @@ async function uploadRegions(ev) {
   }
 }
 
+// Adds a region's polygons (parts: [[ring of [x, y] px, ...], ...]) to the current path,
+// scaled by (sx, sy) onto the canvas.
+function traceParts(ctx, parts, sx, sy) {
+  for (const rings of parts) {
+    for (const ring of rings) {
+      ctx.moveTo(ring[0][0] * sx, ring[0][1] * sy);
+      for (const [x, y] of ring.slice(1)) ctx.lineTo(x * sx, y * sy);
+      ctx.closePath();
+    }
+  }
+}
+
 function drawRegions(canvas, ctx, sx, sy, withLabels) {
   if (!state.regions || !$("show-regions").checked) return;
   const boxes = [];
@@ -226,13 +238,7 @@ function drawRegions(canvas, ctx, sx, sy, withLabels) {
   state.regions.regions.forEach((r, i) => {
     const color = regionColor(i);
     ctx.beginPath();
-    for (const rings of r.parts) {
-      for (const ring of rings) {
-        ctx.moveTo(ring[0][0] * sx, ring[0][1] * sy);
-        for (const [x, y] of ring.slice(1)) ctx.lineTo(x * sx, y * sy);
-        ctx.closePath();
-      }
-    }
+    traceParts(ctx, r.parts, sx, sy);
     ctx.globalAlpha = 0.2;
     ctx.fillStyle = color;
     ctx.fill("evenodd");
@@ -351,13 +357,7 @@ function drawZones(ctx, result, sx, sy) {
     const region = state.regions.regions.find((r) => r.name === z.place);
     if (!region) continue;
     ctx.beginPath();
-    for (const rings of region.parts) {
-      for (const ring of rings) {
-        ctx.moveTo(ring[0][0] * sx, ring[0][1] * sy);
-        for (const [x, y] of ring.slice(1)) ctx.lineTo(x * sx, y * sy);
-        ctx.closePath();
-      }
-    }
+    traceParts(ctx, region.parts, sx, sy);
     ctx.stroke();
     const speed = z.speed != null ? z.speed : (z.pace === "careful" ? 50 : null);
     if (speed != null) ctx.fillText(`${speed} %`, region.label[0] * sx + 4, region.label[1] * sy + 18);
